@@ -1,0 +1,11 @@
+# Benchmarks: built with the project, never run by ctest. Each has its command in bench/README.md.
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+find_package(benchmark QUIET)
+foreach(src IN LISTS bench_srcs)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE dpiflow_engine dpiflow_store dpiflow_stages dpiflow_warnings)
+  if(benchmark_FOUND)
+    target_link_libraries(${name} PRIVATE benchmark::benchmark)
+  endif()
+endforeach()
