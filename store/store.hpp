@@ -1,0 +1,124 @@
+// The SQLite store of a campaign (or of many campaigns sharing one file). Only the coordinator writes it.
+//
+// Schema (docs/store.md): campaign, task (key, stage, version, canonical params), campaign_task, task_input,
+// attempt, result (key -> JSON), one typed table per TableSpec the stages declare, and one view per ViewSpec.
+// WAL mode, STRICT tables, foreign keys on, prepared statements only, migrations by PRAGMA user_version.
+//
+// THIS HEADER IS THE CONTRACT between the store and the scheduler. The store's owner may add to it; changing a
+// signature means telling the scheduler's owner.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "engine/core/json.hpp"
+#include "engine/core/registry.hpp"
+#include "engine/core/stage.hpp"
+#include "engine/workflow.hpp"
+
+namespace dpiflow::store {
+
+// Another coordinator holds the store. what() names it: "store results/x.sqlite is in use by dpiflow run
+// (pid 1234 on host vm, since 2026-12-12 08:01:02 UTC)".
+class StoreBusy : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+// Any other store problem (corrupt file, failed migration, constraint violation); what() says which.
+class StoreError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class AttemptStatus { Running, Ok, Failed, Timeout, Cancelled, Lost };
+const char* to_string(AttemptStatus s);
+
+struct AttemptInfo {
+  std::string executor;  // local, inline, slurm
+  std::string host;
+  std::string job_id;    // pid or Slurm job id, "" if none
+  double start_unix = 0;
+  double end_unix = 0;
+  AttemptStatus status = AttemptStatus::Running;
+  std::string error;     // message; for a crash, exit status and the tail of stderr
+  double wall_s = 0;
+  double cpu_s = 0;
+  double peak_rss_mb = 0;
+  std::string dpiflow_version;
+  std::string stage_version;
+  std::vector<std::string> warnings;
+};
+
+struct FinishedTask {
+  std::string key;
+  std::int64_t attempt = 0;  // from begin_attempt
+  StageOutput output;        // validated by the store against the stage's TableSpecs (unknown table/column: error)
+  AttemptInfo info;          // status Ok
+  std::string artefact_src;  // directory written by the worker; moved into the store's artefact area ("" = none)
+};
+
+struct LostAttempt {
+  std::int64_t attempt;
+  std::string key;
+};
+
+struct StoredResult {
+  std::string key, stage, version;
+  Json params;
+  Json result;
+  std::map<std::string, Rows> tables;
+  std::string artefact_dir;  // "" if none
+};
+
+struct StageCounts {
+  std::string stage;
+  int total = 0, done = 0, running = 0, failed = 0, pending = 0;
+};
+
+class Store {
+ public:
+  enum class Mode { Coordinator, ReadOnly };
+  // Coordinator: create the file if missing, take the exclusive coordinator lock (StoreBusy if held), migrate,
+  // create/refresh the typed tables and views of every stage in `registry`. ReadOnly: open an existing store with
+  // a read-only connection (SQLITE_OPEN_READONLY + PRAGMA query_only); works while a coordinator runs.
+  static std::unique_ptr<Store> open(const std::string& path, Mode mode, const StageRegistry* registry = nullptr);
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  const std::string& path() const;
+  std::string artefact_root() const;  // "<path>.artefacts"
+  std::string spool_dir() const;      // "<path>.spool": where workers write result files
+
+  // ---- coordinator ---------------------------------------------------------------------------------------
+  // Campaign row, task rows (insert if new), campaign membership and task_input edges: one transaction.
+  void register_campaign(const Workflow& wf);
+  // Which of `keys` have a stored result (a cache hit).
+  std::unordered_set<std::string> done_keys(const std::vector<std::string>& keys);
+  std::int64_t begin_attempt(const std::string& key, const AttemptInfo& info);
+  void end_attempt(std::int64_t attempt, const AttemptInfo& info);  // for failed/timeout/cancelled/lost
+  // Result + typed rows + attempt Ok for each task; one transaction for the batch, all or nothing.
+  void ingest(std::vector<FinishedTask>& batch);
+  // Attempts left Running by a coordinator that died: mark them Lost and return them (for spool reconciliation).
+  std::vector<LostAttempt> close_lost_attempts();
+
+  // ---- reading (both modes) ------------------------------------------------------------------------------
+  std::optional<StoredResult> load(const std::string& key);  // nullopt if no result
+  std::vector<StageCounts> status(const std::string& campaign);  // "" = all campaigns
+  // Median wall seconds of ok attempts of a stage (for `plan` estimates); nullopt if none.
+  std::optional<double> median_wall_s(const std::string& stage);
+  // Every stored task of a stage (key, version, params), for `plan` to find a cached neighbour and diff it.
+  std::vector<StoredResult> tasks_of_stage(const std::string& stage, bool with_results = false);
+
+ private:
+  struct Impl;
+  explicit Store(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dpiflow::store
