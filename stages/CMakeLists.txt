@@ -2,7 +2,7 @@
 #   void register_<folder>_stages(dpiflow::StageRegistry&);
 # stages/dem is the particle engine shared by the DEM stages (library dpiflow_dem), not a stage itself.
 # Stages link dpiflow_core only: they know nothing of SQLite or the scheduler.
-set(DPIFLOW_STAGE_FOLDERS command noop impact surface inhaler dispersion report)
+set(DPIFLOW_STAGE_FOLDERS command noop impact surface inhaler dispersion)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dem/CMakeLists.txt)
   add_subdirectory(dem)

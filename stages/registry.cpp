@@ -18,9 +18,6 @@
 #ifdef DPIFLOW_HAVE_STAGE_DISPERSION
 #include "stages/dispersion/register.hpp"
 #endif
-#ifdef DPIFLOW_HAVE_STAGE_REPORT
-#include "stages/report/register.hpp"
-#endif
 
 namespace dpiflow {
 
@@ -42,9 +39,6 @@ void register_all_stages([[maybe_unused]] StageRegistry& registry) {
 #endif
 #ifdef DPIFLOW_HAVE_STAGE_DISPERSION
   register_dispersion_stages(registry);
-#endif
-#ifdef DPIFLOW_HAVE_STAGE_REPORT
-  register_report_stages(registry);
 #endif
 }
 
