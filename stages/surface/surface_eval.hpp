@@ -1,5 +1,6 @@
 // Evaluating a stored set of response surfaces (the result of one `surface` task) at an impact (v, theta).
-// THE CONTRACT between the surface stage and the dispersion stage: dispersion evaluates surfaces only through this.
+// THE CONTRACT between the surface stage and the dispersion stage: dispersion evaluates surfaces only through
+// this.
 //
 // The surface result JSON (written by the surface stage, read by from_json):
 // {
@@ -23,12 +24,12 @@
 namespace dpiflow::surface {
 
 struct Fractions {
-  double fpf_loaded = 0;        // fine drug released by this impact / drug on the carrier before it
-  double rpf_loaded = 1;        // drug left on the carrier
-  double dpf_loaded = 0;        // drug deposited on the wall
-  double aerosol_fraction = 0;  // airborne drug (fine + coarse)
-  bool outside_domain = false;  // (v, theta) was outside the fitted domain (clamped to its edge)
-  bool below_threshold = false; // v below the threshold velocity: nothing released (rpf = 1)
+  double fpf_loaded = 0;         // fine drug released by this impact / drug on the carrier before it
+  double rpf_loaded = 1;         // drug left on the carrier
+  double dpf_loaded = 0;         // drug deposited on the wall
+  double aerosol_fraction = 0;   // airborne drug (fine + coarse)
+  bool outside_domain = false;   // (v, theta) was outside the fitted domain (clamped to its edge)
+  bool below_threshold = false;  // v below the threshold velocity: nothing released (rpf = 1)
 };
 
 class SurfaceSet {
@@ -39,6 +40,17 @@ class SurfaceSet {
   // With out_of_domain = "refuse", a point outside the domain throws dpiflow::StageError.
   Fractions eval(double v_m_s, double theta_deg) const;
   double carrier_diameter() const;  // m
+
+  // Added by the surface stage's owner: the fitted surfaces at (v, theta) as they are, before the threshold,
+  // the clamp and the consistency projection (may be inconsistent; used to report how far the fits are from
+  // it).
+  Fractions eval_raw(double v_m_s, double theta_deg) const;
+  double threshold_velocity() const;  // m/s
+  // The fitted domain of v (m/s) and theta (deg), the intersection over the four surfaces.
+  double v_min() const;
+  double v_max() const;
+  double theta_min() const;
+  double theta_max() const;
 
   struct Impl;
   SurfaceSet();

@@ -1,0 +1,499 @@
+// The `surface` stage: a fan-in task (needs: impact, group_by: carrier.diameter) fitting one response surface
+// per response to every impact of one carrier diameter. docs/surfaces.md documents the parameters and
+// outputs.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <tuple>
+
+#include "stages/surface/expression.hpp"
+#include "stages/surface/fit.hpp"
+#include "stages/surface/register.hpp"
+#include "stages/surface/surface_eval.hpp"
+#include "stages/surface/threshold.hpp"
+
+namespace dpiflow::surface {
+namespace {
+
+const std::vector<std::string> kResponses = {"fpf_loaded", "rpf_loaded", "dpf_loaded", "aerosol_fraction"};
+const std::vector<std::string> kAllResponses = {"fpf_loaded", "rpf_loaded", "dpf_loaded", "aerosol_fraction",
+                                                "fpf_aerosol"};
+const std::vector<std::string> kColumns = {"velocity_m_s", "angle_deg", "carrier_diameter_um"};
+const char* const kDefaultModel = "a + b*v + c*theta + d*v^2 + e*theta^2";
+
+// A value at a dotted path, nested ("carrier": {"diameter": ..}) or flat ("carrier.diameter": ..).
+const Json* at_path(const Json& doc, const std::string& path) {
+  if (!doc.is_object()) return nullptr;
+  if (doc.contains(path)) return &doc[path];
+  auto dot = path.find('.');
+  if (dot == std::string::npos) return nullptr;
+  auto head = path.substr(0, dot);
+  if (!doc.contains(head)) return nullptr;
+  return at_path(doc[head], path.substr(dot + 1));
+}
+
+double number_at(const UpstreamInput& u, const std::string& path, bool required) {
+  const Json* v = at_path(u.params, path);
+  if (!v) v = at_path(u.labels, path);
+  if (!v || !v->is_number()) {
+    if (!required) return 0;
+    throw StageError("surface: upstream task " + u.key.substr(0, 12) + " (" + u.name +
+                     ") has no numeric parameter '" + path + "'");
+  }
+  return v->get<double>();
+}
+
+std::string short_num(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+struct Point {
+  double v, theta_deg, d_um, orientation;
+  std::string key;
+  std::map<std::string, double> y;
+};
+
+Json model_for(const Json& params, const std::string& response) {
+  if (params.contains("models") && params["models"].is_object() && params["models"].contains(response))
+    return params["models"][response];
+  return params.value("model", std::string(kDefaultModel));
+}
+
+std::vector<std::string> var_names(const Json& params) {
+  std::vector<std::string> names;
+  for (auto it = params["variables"].begin(); it != params["variables"].end(); ++it)
+    names.push_back(it.key());
+  return names;
+}
+
+void check_params(const Json& params, std::vector<Diagnostic>& problems) {
+  auto problem = [&](const std::string& path, const std::string& msg) {
+    problems.push_back({"", 0, 0, path, msg});
+  };
+  if (!params.contains("variables") || !params["variables"].is_object() || params["variables"].empty()) {
+    problem("variables",
+            "must map model variable names to columns, e.g. {v: velocity_m_s, theta: angle_deg}");
+    return;
+  }
+  for (auto it = params["variables"].begin(); it != params["variables"].end(); ++it) {
+    const std::string& k = it.key();
+    bool ident = !k.empty() && (std::isalpha(static_cast<unsigned char>(k[0])) || k[0] == '_') &&
+                 std::all_of(k.begin(), k.end(),
+                             [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+    if (!ident) problem("variables." + k, "a variable name must be an identifier (letters, digits, _)");
+    if (!it.value().is_string() ||
+        std::find(kColumns.begin(), kColumns.end(), it.value().get<std::string>()) == kColumns.end())
+      problem("variables." + k, "must be one of velocity_m_s, angle_deg, carrier_diameter_um");
+  }
+  auto names = var_names(params);
+  auto check_model = [&](const std::string& path, const Json& m) {
+    if (!m.is_string()) return problem(path, "a model is a string expression");
+    try {
+      auto e = Expression::parse(m.get<std::string>(), names);
+      if (e.coefficients().empty()) problem(path, "the model has no coefficients to fit");
+      for (const auto& c : e.coefficients())
+        if (c == "exp" || c == "log" || c == "sqrt") problem(path, "'" + c + "' is a function and needs '('");
+    } catch (const ExpressionError& err) {
+      problem(path, std::string("bad model expression: ") + err.what());
+    }
+  };
+  check_model("model", params.value("model", Json(kDefaultModel)));
+  if (params.contains("models")) {
+    if (!params["models"].is_object())
+      problem("models", "must map a response to its model");
+    else
+      for (auto it = params["models"].begin(); it != params["models"].end(); ++it) {
+        if (std::find(kAllResponses.begin(), kAllResponses.end(), it.key()) == kAllResponses.end())
+          problem("models." + it.key(),
+                  "unknown response (fpf_loaded, rpf_loaded, dpf_loaded, aerosol_fraction, fpf_aerosol)");
+        check_model("models." + it.key(), it.value());
+      }
+  }
+  if (params.contains("responses") && params["responses"].is_array()) {
+    for (const auto& r : kResponses)
+      if (std::find(params["responses"].begin(), params["responses"].end(), Json(r)) ==
+          params["responses"].end())
+        problem("responses", "must include " + r + " (the evaluation needs the four fractions)");
+  }
+  for (const char* key : {"bounds", "start"}) {
+    if (!params.contains(key)) continue;
+    if (!params[key].is_object()) {
+      problem(key, "must map coefficient names to values");
+      continue;
+    }
+    for (auto it = params[key].begin(); it != params[key].end(); ++it) {
+      bool ok = std::string(key) == "start" ? it.value().is_number()
+                                            : it.value().is_array() && it.value().size() == 2 &&
+                                                  it.value()[0].is_number() && it.value()[1].is_number() &&
+                                                  it.value()[0].get<double>() <= it.value()[1].get<double>();
+      if (!ok)
+        problem(std::string(key) + "." + it.key(), std::string(key) == "start"
+                                                       ? "a start value is a number"
+                                                       : "bounds are [lower, upper] with lower <= upper");
+    }
+  }
+}
+
+FitOptions options_from(const Json& params) {
+  FitOptions o;
+  std::string loss = params.value("loss", std::string("none"));
+  o.loss = loss == "huber" ? Loss::Huber : loss == "cauchy" ? Loss::Cauchy : Loss::None;
+  o.loss_scale = params.value("loss_scale", 0.01);
+  std::string cv = params.value("cross_validation", std::string("loo"));
+  o.cv = cv == "kfold" ? CvMethod::KFold : cv == "none" ? CvMethod::None : CvMethod::Loo;
+  o.folds = params.value("cv_folds", 5);
+  if (params.contains("bounds") && params["bounds"].is_object())
+    for (auto it = params["bounds"].begin(); it != params["bounds"].end(); ++it)
+      o.bounds[it.key()] = {it.value()[0].get<double>(), it.value()[1].get<double>()};
+  if (params.contains("start") && params["start"].is_object())
+    for (auto it = params["start"].begin(); it != params["start"].end(); ++it)
+      o.start[it.key()] = it.value().get<double>();
+  return o;
+}
+
+StageOutput run_surface(const StageInput& in, StageContext& ctx) {
+  const Json& params = in.params;
+  std::vector<Diagnostic> problems;
+  check_params(params, problems);
+  if (!problems.empty()) throw StageError("surface: params." + problems[0].path + ": " + problems[0].message);
+  if (in.upstream.empty())
+    throw StageError("surface: this group has no impact results (empty group): nothing to fit");
+
+  std::vector<std::string> responses = kResponses;
+  if (params.contains("responses") && params["responses"].is_array())
+    responses = params["responses"].get<std::vector<std::string>>();
+
+  // ---- gather the points, in a deterministic order
+  // ----------------------------------------------------------
+  std::vector<Point> pts;
+  for (const auto& u : in.upstream) {
+    Point pt;
+    pt.key = u.key;
+    pt.v = number_at(u, "velocity", true);
+    pt.theta_deg = number_at(u, "angle", true) * 180.0 / std::numbers::pi;
+    pt.d_um = number_at(u, "carrier.diameter", true) * 1e6;
+    pt.orientation = number_at(u, "orientation", false);
+    for (const auto& r : responses) {
+      if (!u.result.contains(r) || !u.result[r].is_number())
+        throw StageError("surface: impact task " + u.key.substr(0, 12) + " (v = " + short_num(pt.v) +
+                         " m/s, theta = " + short_num(pt.theta_deg) + " deg) has no numeric result '" + r +
+                         "'");
+      pt.y[r] = u.result[r].get<double>();
+    }
+    pts.push_back(std::move(pt));
+  }
+  std::sort(pts.begin(), pts.end(), [](const Point& a, const Point& b) {
+    return std::tie(a.v, a.theta_deg, a.orientation, a.key) <
+           std::tie(b.v, b.theta_deg, b.orientation, b.key);
+  });
+  const double d_um = pts[0].d_um;
+  for (const auto& pt : pts)
+    if (std::fabs(pt.d_um - d_um) > 1e-9 * d_um)
+      throw StageError("surface: the group mixes carrier diameters (" + short_num(d_um) + " and " +
+                       short_num(pt.d_um) + " um): use group_by: carrier.diameter");
+
+  auto names = var_names(params);
+  std::vector<int> source;  // per variable: 0 velocity, 1 angle, 2 diameter
+  for (const auto& nm : names) {
+    std::string col = params["variables"][nm].get<std::string>();
+    source.push_back(col == "velocity_m_s" ? 0 : col == "angle_deg" ? 1 : 2);
+  }
+  FitData base;
+  for (const auto& pt : pts) {
+    std::vector<double> x;
+    for (int s : source) x.push_back(s == 0 ? pt.v : s == 1 ? pt.theta_deg : pt.d_um);
+    base.x.push_back(std::move(x));
+    base.point_labels.push_back("impact task " + pt.key.substr(0, 12) + " (v = " + short_num(pt.v) +
+                                " m/s, theta = " + short_num(pt.theta_deg) + " deg)");
+  }
+  const FitOptions opts = options_from(params);
+  const std::string weights = params.value("weights", std::string("none"));
+
+  StageOutput out;
+  Json surfaces = Json::object();
+  Rows fit_rows{{"response",
+                 "model",
+                 "n",
+                 "p",
+                 "r2",
+                 "adj_r2",
+                 "rmse",
+                 "cv_rmse",
+                 "cv_method",
+                 "cond",
+                 "solver",
+                 "ceres_agreement",
+                 "constant_response",
+                 "v_min_m_s",
+                 "v_max_m_s",
+                 "theta_min_deg",
+                 "theta_max_deg",
+                 "carrier_diameter_um",
+                 "threshold_velocity_m_s",
+                 "ceres_summary"},
+                Json::array()};
+  Rows coef_rows{{"response", "name", "value", "std_error", "carrier_diameter_um"}, Json::array()};
+  Rows res_rows{{"response", "velocity_m_s", "angle_deg", "orientation", "observed", "fitted", "residual",
+                 "carrier_diameter_um"},
+                Json::array()};
+  std::vector<FitResult> fits;
+  for (std::size_t ri = 0; ri < responses.size(); ++ri) {
+    const std::string& resp = responses[ri];
+    ctx.progress(double(ri) / double(responses.size()), "fitting " + resp);
+    FitData d = base;
+    for (const auto& pt : pts) d.y.push_back(pt.y.at(resp));
+    if (weights == "inverse_variance") {
+      std::map<std::pair<double, double>, std::vector<double>> groups;
+      for (const auto& pt : pts) groups[{pt.v, pt.theta_deg}].push_back(pt.y.at(resp));
+      std::map<std::pair<double, double>, double> var;
+      double mean_var = 0;
+      for (const auto& [k, ys] : groups) {
+        if (ys.size() < 2)
+          throw StageError(
+              "surface: weights: inverse_variance needs at least 2 replicates per (v, theta); (v = " +
+              short_num(k.first) + " m/s, theta = " + short_num(k.second) + " deg) has a single replicate");
+        double m = 0, s = 0;
+        for (double y : ys) m += y;
+        m /= double(ys.size());
+        for (double y : ys) s += (y - m) * (y - m);
+        var[k] = s / double(ys.size() - 1);
+        mean_var += var[k] / double(groups.size());
+      }
+      double floor = mean_var > 0 ? 1e-3 * mean_var : 1.0;
+      for (const auto& pt : pts) d.w.push_back(1.0 / std::max(var[{pt.v, pt.theta_deg}], floor));
+    }
+    Expression e;
+    try {
+      e = Expression::parse(model_for(params, resp).get<std::string>(), names);
+    } catch (const ExpressionError& err) {
+      throw StageError("surface: model of " + resp + ": " + err.what());
+    }
+    FitResult f;
+    try {
+      f = fit(e, d, opts);
+    } catch (const FitError& err) {
+      throw StageError("surface: fit of " + resp + " (carrier diameter " + short_num(d_um) +
+                       " um): " + err.what());
+    }
+    for (const auto& wmsg : f.warnings) out.warnings.push_back(resp + ": " + wmsg);
+    Json sj = f.to_json();
+    sj["response"] = resp;
+    surfaces[resp] = sj;
+    auto optj = [](const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); };
+    auto dom = [&](int src, bool hi) -> Json {
+      for (std::size_t k = 0; k < names.size(); ++k)
+        if (source[k] == src && f.domain.count(names[k]))
+          return hi ? f.domain[names[k]].second : f.domain[names[k]].first;
+      return nullptr;
+    };
+    fit_rows.data.push_back(Json::array({resp,
+                                         f.model,
+                                         f.n,
+                                         f.p,
+                                         f.r2,
+                                         optj(f.adj_r2),
+                                         f.rmse,
+                                         optj(f.cv_rmse),
+                                         f.cv_method,
+                                         f.cond,
+                                         f.solver,
+                                         optj(f.agree_fitted),
+                                         f.constant_response ? 1 : 0,
+                                         dom(0, false),
+                                         dom(0, true),
+                                         dom(1, false),
+                                         dom(1, true),
+                                         d_um,
+                                         nullptr,
+                                         f.ceres_report}));
+    for (std::size_t k = 0; k < f.coef_names.size(); ++k)
+      coef_rows.data.push_back(Json::array({resp, f.coef_names[k], f.coef[k], optj(f.std_error[k]), d_um}));
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      res_rows.data.push_back(Json::array(
+          {resp, pts[i].v, pts[i].theta_deg, pts[i].orientation, d.y[i], f.fitted[i], f.residual[i], d_um}));
+    fits.push_back(std::move(f));
+  }
+
+  // ---- threshold velocity -------------------------------------------------------------------------------
+  Threshold thr;
+  if (params.value("threshold", std::string("auto")) == "given") {
+    thr.velocity = params.value("threshold_velocity", 0.0);
+    thr.method = "given";
+    thr.note = "threshold velocity given: " + short_num(thr.velocity) + " m/s";
+  } else {
+    std::vector<std::pair<double, double>> release;
+    for (const auto& pt : pts) release.push_back({pt.v, 1.0 - pt.y.at("rpf_loaded")});
+    thr = derive_threshold(release, params.value("release_level", 0.01));
+    if (thr.method != "interpolated") out.warnings.push_back("threshold: " + thr.note);
+  }
+  for (auto& row : fit_rows.data) row[18] = thr.velocity;
+
+  Json result;
+  result["carrier_diameter"] = d_um * 1e-6;
+  result["variables"] = params["variables"];
+  result["surfaces"] = surfaces;
+  result["threshold_velocity"] = thr.velocity;
+  result["threshold_method"] = thr.method;
+  result["threshold_note"] = thr.note;
+  result["release_level"] = params.value("release_level", 0.01);
+  result["out_of_domain"] = params.value("out_of_domain", std::string("clamp"));
+  result["n_points"] = pts.size();
+
+  // ---- consistency: how far the raw fits are from it on a grid of the domain (the projection fixes it)
+  // -----
+  SurfaceSet set = SurfaceSet::from_json(result);
+  double sum_dev = 0, fpf_excess = 0, below0 = 0, above1 = 0;
+  const int G = 21;
+  for (int a = 0; a < G; ++a)
+    for (int b = 0; b < G; ++b) {
+      double v = set.v_min() + (set.v_max() - set.v_min()) * a / (G - 1);
+      double t = set.theta_min() + (set.theta_max() - set.theta_min()) * b / (G - 1);
+      Fractions r = set.eval_raw(v, t);
+      sum_dev = std::max(sum_dev, std::fabs(r.aerosol_fraction + r.rpf_loaded + r.dpf_loaded - 1));
+      fpf_excess = std::max(fpf_excess, r.fpf_loaded - r.aerosol_fraction);
+      for (double x : {r.fpf_loaded, r.rpf_loaded, r.dpf_loaded, r.aerosol_fraction}) {
+        below0 = std::max(below0, -x);
+        above1 = std::max(above1, x - 1);
+      }
+    }
+  result["consistency"] = {{"method", "project"},
+                           {"grid", std::to_string(G) + "x" + std::to_string(G)},
+                           {"max_sum_deviation", sum_dev},
+                           {"max_fpf_above_aerosol", std::max(0.0, fpf_excess)},
+                           {"max_below_0", std::max(0.0, below0)},
+                           {"max_above_1", std::max(0.0, above1)}};
+  if (sum_dev > 0.05)
+    out.warnings.push_back("consistency: the raw fits miss aerosol + rpf + dpf = 1 by up to " +
+                           short_num(sum_dev) +
+                           " inside the domain; evaluation projects onto the consistent set");
+  out.result = result;
+  out.tables["surface_fit"] = fit_rows;
+  out.tables["surface_coef"] = coef_rows;
+  out.tables["surface_residual"] = res_rows;
+  ctx.progress(1.0, "done");
+  return out;
+}
+
+ParamSpec param(std::string path, ParamType type, Json def, std::string doc,
+                std::vector<std::string> choices = {}, std::string unit = "", std::string display = "") {
+  ParamSpec p;
+  p.path = std::move(path);
+  p.type = type;
+  p.default_value = std::move(def);
+  p.doc = std::move(doc);
+  p.choices = std::move(choices);
+  p.unit = std::move(unit);
+  p.display_unit = std::move(display);
+  return p;
+}
+
+}  // namespace
+
+StageSpec surface_stage_spec() {
+  StageSpec s;
+  s.name = "surface";
+  s.version = "1";
+  s.doc = "Response surfaces f(v, theta) of the impact results per carrier diameter (fan-in, Ceres + QR)";
+  s.params = {
+      param("model", ParamType::String, kDefaultModel,
+            "model expression in the variables and named coefficients"),
+      param("models", ParamType::Object, Json::object(),
+            "per-response model overriding `model`, {fpf_loaded: \"...\"}"),
+      param("variables", ParamType::Object,
+            Json{{"v", "velocity_m_s"}, {"theta", "angle_deg"}, {"D", "carrier_diameter_um"}},
+            "model variable -> column (velocity_m_s, angle_deg, carrier_diameter_um)"),
+      param("responses", ParamType::StringList, kResponses, "responses to fit (the four fractions at least)",
+            kAllResponses),
+      param("loss", ParamType::String, "none", "robust loss against outlier runs",
+            {"none", "huber", "cauchy"}),
+      param("loss_scale", ParamType::Number, 0.01, "residual at which the robust loss starts to discount"),
+      param("bounds", ParamType::Object, Json::object(), "coefficient -> [lower, upper]"),
+      param("start", ParamType::Object, Json::object(),
+            "start values of a nonlinear model's coefficients (default 0)"),
+      param("weights", ParamType::String, "none",
+            "point weights: none, or 1/variance of the replicates at (v, theta)",
+            {"none", "inverse_variance"}),
+      param("consistency", ParamType::String, "project",
+            "joint consistency: projected at evaluation (aerosol + rpf + dpf = 1, 0 <= fpf <= aerosol)",
+            {"project"}),
+      param("out_of_domain", ParamType::String, "clamp",
+            "evaluation outside the data domain: clamp (counted) or refuse", {"clamp", "refuse"}),
+      param("threshold", ParamType::String, "auto",
+            "threshold velocity: auto (derived from the impact data) or given (threshold_velocity)",
+            {"auto", "given"}),
+      param("threshold_velocity", ParamType::Number, 0.0,
+            "impacts slower than this release nothing (threshold: given)", {}, "m/s", "m/s"),
+      param("release_level", ParamType::Number, 0.01,
+            "release fraction 1 - rpf that defines the auto threshold"),
+      param("cross_validation", ParamType::String, "loo", "cross-validation: loo, kfold or none",
+            {"loo", "kfold", "none"}),
+      param("cv_folds", ParamType::Integer, 5, "k of k-fold cross-validation"),
+  };
+  s.params[5].min = 0;
+  s.params[12].min = 0;
+  s.params[13].min = 0;
+  s.params[13].max = 1;
+  s.params[15].min = 2;
+  s.check = check_params;
+  s.tables = {
+      {"surface_fit",
+       {{"response", ColumnType::Text, "fpf_loaded, rpf_loaded, dpf_loaded, aerosol_fraction"},
+        {"model", ColumnType::Text, "model expression"},
+        {"n", ColumnType::Integer, "data points"},
+        {"p", ColumnType::Integer, "coefficients"},
+        {"r2", ColumnType::Real, "coefficient of determination (weighted)"},
+        {"adj_r2", ColumnType::Real, "adjusted R^2 (NULL if n = p)"},
+        {"rmse", ColumnType::Real, "root mean square residual (weighted)"},
+        {"cv_rmse", ColumnType::Real, "cross-validated RMSE (NULL if undefined)"},
+        {"cv_method", ColumnType::Text, "loo, kfoldK or none"},
+        {"cond", ColumnType::Real, "condition number of the centred, scaled design"},
+        {"solver", ColumnType::Text, "qr (direct, checked by Ceres) or ceres"},
+        {"ceres_agreement", ColumnType::Real, "max relative difference QR vs Ceres in the fitted values"},
+        {"constant_response", ColumnType::Integer, "1 if every observation is the same"},
+        {"v_min_m_s", ColumnType::Real, "domain"},
+        {"v_max_m_s", ColumnType::Real, "domain"},
+        {"theta_min_deg", ColumnType::Real, "domain"},
+        {"theta_max_deg", ColumnType::Real, "domain"},
+        {"carrier_diameter_um", ColumnType::Real, "carrier diameter of the group"},
+        {"threshold_velocity_m_s", ColumnType::Real, "impacts slower than this release nothing"},
+        {"ceres_summary", ColumnType::Text, "Ceres BriefReport"}},
+       "one row per fitted response"},
+      {"surface_coef",
+       {{"response", ColumnType::Text, ""},
+        {"name", ColumnType::Text, "coefficient name"},
+        {"value", ColumnType::Real, "in the user's units (v in m/s, theta in deg)"},
+        {"std_error", ColumnType::Real, "standard error (NULL if n = p)"},
+        {"carrier_diameter_um", ColumnType::Real, ""}},
+       "fitted coefficients"},
+      {"surface_residual",
+       {{"response", ColumnType::Text, ""},
+        {"velocity_m_s", ColumnType::Real, ""},
+        {"angle_deg", ColumnType::Real, ""},
+        {"orientation", ColumnType::Real, ""},
+        {"observed", ColumnType::Real, ""},
+        {"fitted", ColumnType::Real, ""},
+        {"residual", ColumnType::Real, "observed - fitted"},
+        {"carrier_diameter_um", ColumnType::Real, ""}},
+       "residual of every impact"},
+  };
+  s.views = {
+      {"surface", "surface_fit", {}, true, "one row per fitted response with its diagnostics"},
+      {"surface_coef", "surface_coef", {}, false, "coefficients with standard errors"},
+      {"surface_residual", "surface_residual", {}, false, "residual per impact point"},
+  };
+  s.run = run_surface;
+  return s;
+}
+
+}  // namespace dpiflow::surface
+
+namespace dpiflow {
+void register_surface_stages(StageRegistry& registry) {
+  registry.add(surface::surface_stage_spec());
+}
+}  // namespace dpiflow
