@@ -1,0 +1,228 @@
+#include "engine/run/documents.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace dpiflow::run {
+namespace fs = std::filesystem;
+
+SpoolPaths spool_paths(const std::string& spool, const std::string& key, std::int64_t attempt) {
+  const std::string base = spool + "/" + key + "." + std::to_string(attempt);
+  SpoolPaths p;
+  p.input = base + ".input.json";
+  p.result = base + ".result.json";
+  p.stderr_file = base + ".stderr";
+  p.dir = base + ".d";
+  p.work_dir = p.dir + "/work";
+  p.artefact_dir = p.dir + "/artefacts";
+  return p;
+}
+
+void make_attempt_dirs(const SpoolPaths& p) {
+  fs::create_directories(p.work_dir);
+  fs::create_directories(p.artefact_dir);
+}
+
+static Json rows_to_json(const std::map<std::string, Rows>& tables) {
+  Json t = Json::object();
+  for (const auto& [name, rows] : tables) t[name] = Json{{"columns", rows.columns}, {"data", rows.data}};
+  return t;
+}
+
+static std::map<std::string, Rows> rows_from_json(const Json& t) {
+  std::map<std::string, Rows> out;
+  if (!t.is_object()) return out;
+  for (const auto& [name, v] : t.items()) {
+    Rows r;
+    r.columns = v.at("columns").get<std::vector<std::string>>();
+    r.data = v.at("data");
+    out.emplace(name, std::move(r));
+  }
+  return out;
+}
+
+Json input_to_json(const StageInput& in, const std::string& name, const Json& labels) {
+  Json up = Json::array();
+  for (const auto& u : in.upstream)
+    up.push_back(Json{{"name", u.name},
+                      {"stage", u.stage},
+                      {"key", u.key},
+                      {"params", u.params},
+                      {"labels", u.labels},
+                      {"result", u.result},
+                      {"tables", rows_to_json(u.tables)},
+                      {"artefact_dir", u.artefact_dir}});
+  return Json{{"stage", in.stage},
+              {"key", in.key},
+              {"name", name},
+              {"labels", labels},
+              {"params", in.params},
+              {"upstream", std::move(up)},
+              {"work_dir", in.work_dir},
+              {"artefact_dir", in.artefact_dir}};
+}
+
+StageInput input_from_json(const Json& doc) {
+  StageInput in;
+  in.stage = doc.at("stage").get<std::string>();
+  in.key = doc.at("key").get<std::string>();
+  in.params = doc.at("params");
+  in.work_dir = doc.value("work_dir", "");
+  in.artefact_dir = doc.value("artefact_dir", "");
+  for (const auto& u : doc.at("upstream")) {
+    UpstreamInput x;
+    x.name = u.value("name", "");
+    x.stage = u.value("stage", "");
+    x.key = u.value("key", "");
+    x.params = u.value("params", Json::object());
+    x.labels = u.value("labels", Json::object());
+    x.result = u.value("result", Json::object());
+    x.tables = rows_from_json(u.value("tables", Json::object()));
+    x.artefact_dir = u.value("artefact_dir", "");
+    in.upstream.push_back(std::move(x));
+  }
+  return in;
+}
+
+Json output_to_json(const StageOutput& out) {
+  return Json{{"result", out.result}, {"tables", rows_to_json(out.tables)}, {"warnings", out.warnings}};
+}
+
+StageOutput output_from_json(const Json& doc) {
+  StageOutput out;
+  out.result = doc.at("result");
+  out.tables = rows_from_json(doc.value("tables", Json::object()));
+  out.warnings = doc.value("warnings", std::vector<std::string>{});
+  return out;
+}
+
+bool output_finite(const StageOutput& out) {
+  if (!all_finite(out.result)) return false;
+  for (const auto& [name, rows] : out.tables)
+    if (!all_finite(rows.data)) return false;
+  return true;
+}
+
+Json result_to_json(const ResultFile& r) {
+  Json j{{"key", r.key},     {"attempt", r.attempt},         {"status", r.ok ? "ok" : "failed"},
+         {"cpu_s", r.cpu_s}, {"peak_rss_mb", r.peak_rss_mb}, {"wall_s", r.wall_s}};
+  if (r.ok) {
+    j["output"] = output_to_json(r.output);
+  } else {
+    j["error"] = r.error;
+    j["retryable"] = r.retryable;
+  }
+  return j;
+}
+
+std::optional<ResultFile> read_result_file(const std::string& path, const std::string& key,
+                                           std::int64_t attempt, std::string* why) {
+  auto fail = [&](const std::string& w) -> std::optional<ResultFile> {
+    if (why) *why = w;
+    return std::nullopt;
+  };
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return fail("no result file " + path);
+  Json j;
+  try {
+    j = Json::parse(read_file(path));
+  } catch (const std::exception& e) {
+    return fail("unreadable result file " + path + ": " + e.what());
+  }
+  try {
+    ResultFile r;
+    r.key = j.at("key").get<std::string>();
+    r.attempt = j.at("attempt").get<std::int64_t>();
+    if (r.key != key || r.attempt != attempt)
+      return fail("result file " + path + " belongs to " + r.key + " attempt " + std::to_string(r.attempt));
+    r.ok = j.at("status").get<std::string>() == "ok";
+    r.cpu_s = j.value("cpu_s", 0.0);
+    r.peak_rss_mb = j.value("peak_rss_mb", 0.0);
+    r.wall_s = j.value("wall_s", 0.0);
+    if (r.ok) {
+      r.output = output_from_json(j.at("output"));
+      // NaN/Inf cannot be written as JSON numbers (they come out as null); the worker checks before writing,
+      // this catches a non-number result document.
+      if (!r.output.result.is_object()) return fail("result file " + path + ": result is not a JSON object");
+      if (!output_finite(r.output)) return fail("result file " + path + ": non-finite number");
+    } else {
+      r.error = j.value("error", "");
+      r.retryable = j.value("retryable", true);
+    }
+    return r;
+  } catch (const std::exception& e) {
+    return fail("malformed result file " + path + ": " + e.what());
+  }
+}
+
+static void write_all(int fd, const char* data, std::size_t n, const std::string& what) {
+  while (n > 0) {
+    ssize_t w = ::write(fd, data, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error("cannot write " + what + ": " + std::strerror(errno));
+    }
+    data += w;
+    n -= std::size_t(w);
+  }
+}
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot create " + tmp + ": " + std::strerror(errno));
+  try {
+    // In chunks, so that a kill mid-write (tested) really leaves a partial tmp file behind.
+    const std::size_t chunk = 1 << 16;
+    for (std::size_t off = 0; off < text.size(); off += chunk)
+      write_all(fd, text.data() + off, std::min(chunk, text.size() - off), tmp);
+    if (::fsync(fd) != 0) throw std::runtime_error("cannot fsync " + tmp + ": " + std::strerror(errno));
+  } catch (...) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
+  }
+  ::close(fd);
+  if (::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot rename " + tmp + ": " + std::strerror(errno));
+  const std::string dir = fs::path(path).parent_path().string();
+  int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path + ": " + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string file_tail(const std::string& path, std::size_t max_bytes) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return "";
+  const auto size = static_cast<std::size_t>(in.tellg());
+  const std::size_t start = size > max_bytes ? size - max_bytes : 0;
+  in.seekg(static_cast<std::streamoff>(start));
+  std::string s(size - start, '\0');
+  in.read(s.data(), static_cast<std::streamsize>(s.size()));
+  if (start > 0) {
+    auto nl = s.find('\n');
+    if (nl != std::string::npos && nl + 1 < s.size()) s = s.substr(nl + 1);
+  }
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+  return s;
+}
+
+}  // namespace dpiflow::run

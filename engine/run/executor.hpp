@@ -1,0 +1,66 @@
+// How the scheduler hands tasks to whatever runs them, and learns how they ended.
+//
+// The interface is batch-oriented on purpose: a future Slurm executor submits a whole batch as one job array
+// and polls a shared spool for result files; the local pool and the inline executor fit the same shape.
+// Executors never touch the store: the coordinator (scheduler) is the only writer.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/core/stage.hpp"
+
+namespace dpiflow::run {
+
+// One attempt of one task, as handed to an executor.
+struct Job {
+  std::string key;
+  std::int64_t attempt = 0;  // the store's attempt id (unique, so spool names never collide)
+  const StageSpec* spec = nullptr;
+  StageInput input;      // work_dir and artefact_dir already set (inside the attempt's spool directory)
+  Json labels;           // for the input document (name/labels travel with the task)
+  std::string name;      // workflow task name
+  double timeout_s = 0;  // 0 = none
+};
+
+enum class EventKind {
+  Finished,   // the stage returned; `output` (inline) or the result file (`result_path`) holds what it
+              // returned
+  Failed,     // the stage reported failure (exception, StageError, non-finite result...): `error`
+  Crashed,    // the process running it died (signal, exit, OOM): `error` has the status and the stderr tail
+  Timeout,    // killed after exceeding the task's timeout
+  Cancelled,  // killed because the run is stopping
+};
+
+struct Event {
+  std::string key;
+  std::int64_t attempt = 0;
+  EventKind kind = EventKind::Finished;
+  std::optional<StageOutput> output;  // inline executor: the output directly
+  std::string result_path;            // pool/Slurm: a validated result file to ingest
+  std::string artefact_dir;           // attempt's artefact directory ("" = none written)
+  std::string error;
+  bool retryable =
+      true;  // false for a deterministic stage error (StageError): retrying would fail the same way
+  double wall_s = 0, cpu_s = 0, peak_rss_mb = 0;
+  std::string job_id;  // pid of the worker, Slurm job id...
+  std::vector<std::string> warnings;
+};
+
+class Executor {
+ public:
+  virtual ~Executor() = default;
+  virtual std::string name() const = 0;
+  // How many more jobs it accepts now (the scheduler never submits more).
+  virtual std::size_t free_slots() const = 0;
+  virtual void submit(std::vector<Job> batch) = 0;
+  // Events of jobs that ended; waits at most `wait_s` for the first one (0 = do not wait).
+  virtual std::vector<Event> poll(double wait_s) = 0;
+  virtual std::size_t running() const = 0;
+  // Stop everything in flight (kill children); returns a Cancelled event for each.
+  virtual std::vector<Event> cancel_all() = 0;
+};
+
+}  // namespace dpiflow::run

@@ -1,0 +1,25 @@
+// What the scheduler needs from the store, as an interface: the real SQLite store (store/store.hpp, adapted
+// in sqlite_run_store.hpp) in production, an in-memory one in the scheduler's unit tests.
+#pragma once
+#include <optional>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "store/store.hpp"
+
+namespace dpiflow::run {
+
+class RunStore {
+ public:
+  virtual ~RunStore() = default;
+  virtual std::string spool_dir() const = 0;
+  virtual std::unordered_set<std::string> done_keys(const std::vector<std::string>& keys) = 0;
+  virtual std::int64_t begin_attempt(const std::string& key, const store::AttemptInfo& info) = 0;
+  virtual void end_attempt(std::int64_t attempt, const store::AttemptInfo& info) = 0;
+  virtual void ingest(std::vector<store::FinishedTask>& batch) = 0;
+  virtual std::vector<store::LostAttempt> close_lost_attempts() = 0;
+  virtual std::optional<store::StoredResult> load(const std::string& key) = 0;
+};
+
+}  // namespace dpiflow::run

@@ -1,0 +1,29 @@
+// RunStore over the real store (header-only, so that only code that uses it links the SQLite store).
+#pragma once
+#include "engine/run/run_store.hpp"
+#include "store/store.hpp"
+
+namespace dpiflow::run {
+
+class SqliteRunStore : public RunStore {
+ public:
+  explicit SqliteRunStore(store::Store& s) : s_(s) {}
+  std::string spool_dir() const override { return s_.spool_dir(); }
+  std::unordered_set<std::string> done_keys(const std::vector<std::string>& keys) override {
+    return s_.done_keys(keys);
+  }
+  std::int64_t begin_attempt(const std::string& key, const store::AttemptInfo& info) override {
+    return s_.begin_attempt(key, info);
+  }
+  void end_attempt(std::int64_t attempt, const store::AttemptInfo& info) override {
+    s_.end_attempt(attempt, info);
+  }
+  void ingest(std::vector<store::FinishedTask>& batch) override { s_.ingest(batch); }
+  std::vector<store::LostAttempt> close_lost_attempts() override { return s_.close_lost_attempts(); }
+  std::optional<store::StoredResult> load(const std::string& key) override { return s_.load(key); }
+
+ private:
+  store::Store& s_;
+};
+
+}  // namespace dpiflow::run

@@ -1,0 +1,173 @@
+#include "engine/run/worker.hpp"
+
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+
+namespace dpiflow::run {
+namespace {
+
+double cpu_seconds() {
+  rusage self{}, kids{};
+  ::getrusage(RUSAGE_SELF, &self);
+  ::getrusage(RUSAGE_CHILDREN, &kids);
+  auto sec = [](const timeval& t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
+  return sec(self.ru_utime) + sec(self.ru_stime) + sec(kids.ru_utime) + sec(kids.ru_stime);
+}
+
+// Linux: writing "5" to clear_refs resets VmHWM, so the peak is per attempt, not per worker lifetime.
+void reset_peak_rss() {
+  int fd = ::open("/proc/self/clear_refs", O_WRONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    [[maybe_unused]] auto n = ::write(fd, "5", 1);
+    ::close(fd);
+  }
+}
+
+double peak_rss_mb() {
+  double mb = 0;
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) mb = std::stod(line.substr(6)) / 1024.0;
+  rusage kids{};
+  ::getrusage(RUSAGE_CHILDREN, &kids);  // child programs (command stage): their lifetime maximum
+  return std::max(mb, double(kids.ru_maxrss) / 1024.0);
+}
+
+class NullContext : public StageContext {};
+
+bool write_line(int fd, const std::string& s) {
+  const char* p = s.data();
+  std::size_t n = s.size();
+  while (n > 0) {
+    ssize_t w = ::write(fd, p, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    p += w;
+    n -= std::size_t(w);
+  }
+  return true;
+}
+
+}  // namespace
+
+ResultFile run_stage_attempt(const StageSpec& spec, const StageInput& input, std::int64_t attempt,
+                             bool measure_rss) {
+  ResultFile r;
+  r.key = input.key;
+  r.attempt = attempt;
+  if (measure_rss) reset_peak_rss();
+  const double cpu0 = cpu_seconds();
+  const auto t0 = std::chrono::steady_clock::now();
+  NullContext ctx;
+  try {
+    r.output = spec.run(input, ctx);
+    r.ok = true;
+    if (!r.output.result.is_object()) {
+      r.ok = false;
+      r.retryable = false;
+      r.error = "stage " + spec.name + " returned a result that is not a JSON object";
+    } else if (!output_finite(r.output)) {
+      r.ok = false;
+      r.retryable = false;
+      r.error = "non-finite number (NaN or Inf) in the result of stage " + spec.name;
+    }
+  } catch (const StageError& e) {
+    r.ok = false;
+    r.retryable = false;
+    r.error = e.what();
+  } catch (const std::exception& e) {
+    r.ok = false;
+    r.error = e.what();
+  } catch (...) {
+    r.ok = false;
+    r.error = "unknown exception";
+  }
+  if (!r.ok) r.output = StageOutput{};
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.cpu_s = cpu_seconds() - cpu0;
+  if (measure_rss) r.peak_rss_mb = peak_rss_mb();
+  return r;
+}
+
+int worker_main(int in_fd, int out_fd, const StageRegistry& registry) {
+  std::string buf;
+  char chunk[4096];
+  for (;;) {
+    auto nl = buf.find('\n');
+    if (nl == std::string::npos) {
+      ssize_t n = ::read(in_fd, chunk, sizeof chunk);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return 0;  // the coordinator closed the pipe (or died): we are done
+      buf.append(chunk, std::size_t(n));
+      continue;
+    }
+    std::string line = buf.substr(0, nl);
+    buf.erase(0, nl + 1);
+    if (line.rfind("run ", 0) != 0) {
+      std::fprintf(stderr, "dpiflow worker: unexpected line '%s'\n", line.c_str());
+      return 2;
+    }
+    const std::string input_path = line.substr(4);
+    Json doc;
+    ResultFile r;
+    std::string result_path, stderr_path;
+    try {
+      doc = Json::parse(read_file(input_path));
+      result_path = doc.at("result_path").get<std::string>();
+      stderr_path = doc.at("stderr_path").get<std::string>();
+      r.key = doc.at("key").get<std::string>();
+      r.attempt = doc.at("attempt").get<std::int64_t>();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "dpiflow worker: bad input document %s: %s\n", input_path.c_str(), e.what());
+      return 2;
+    }
+    // This attempt's stdout and stderr (and those of any program it starts) go to its own file.
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::cout.flush();
+    int efd = ::open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+    if (efd >= 0) {
+      ::dup2(efd, 1);
+      ::dup2(efd, 2);
+      ::close(efd);
+    }
+    try {
+      const StageSpec* spec = registry.find(doc.at("stage").get<std::string>());
+      if (!spec)
+        throw StageError("this dpiflow build has no stage '" + doc.at("stage").get<std::string>() + "'");
+      StageInput in = input_from_json(doc);
+      r = run_stage_attempt(*spec, in, r.attempt);
+    } catch (const StageError& e) {
+      r.ok = false;
+      r.retryable = false;
+      r.error = e.what();
+    } catch (const std::exception& e) {
+      r.ok = false;
+      r.error = std::string("bad input document: ") + e.what();
+    }
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::cout.flush();
+    std::cerr.flush();
+    try {
+      write_file_atomic(result_path, result_to_json(r).dump());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "dpiflow worker: %s\n", e.what());
+      return 3;
+    }
+    if (!write_line(out_fd, "done " + result_path + "\n")) return 0;
+  }
+}
+
+}  // namespace dpiflow::run

@@ -1,0 +1,133 @@
+#include <fstream>
+#include <sstream>
+
+#include "stages/command/program.hpp"
+#include "stages/command/register.hpp"
+#include "stages/command/sha256.hpp"
+
+namespace dpiflow {
+namespace {
+using namespace command_stage;
+
+std::vector<std::string> command_of(const Json& params) {
+  if (!params.contains("command") || !params["command"].is_array()) return {};
+  std::vector<std::string> argv;
+  for (const auto& a : params["command"]) argv.push_back(a.is_string() ? a.get<std::string>() : a.dump());
+  return argv;
+}
+
+std::string slurp(const std::string& path, bool* ok) {
+  std::ifstream in(path, std::ios::binary);
+  *ok = bool(in);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The document on the program's stdin: the task's stage input (as the engine's worker document,
+// docs/running.md).
+Json input_document(const StageInput& in) {
+  Json up = Json::array();
+  for (const auto& u : in.upstream) {
+    Json tables = Json::object();
+    for (const auto& [name, rows] : u.tables)
+      tables[name] = Json{{"columns", rows.columns}, {"data", rows.data}};
+    up.push_back(Json{{"name", u.name},
+                      {"stage", u.stage},
+                      {"key", u.key},
+                      {"params", u.params},
+                      {"labels", u.labels},
+                      {"result", u.result},
+                      {"tables", std::move(tables)},
+                      {"artefact_dir", u.artefact_dir}});
+  }
+  return Json{{"stage", in.stage},         {"key", in.key},           {"params", in.params},
+              {"upstream", std::move(up)}, {"work_dir", in.work_dir}, {"artefact_dir", in.artefact_dir}};
+}
+
+std::string trim(const std::string& s) {
+  auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+StageOutput run_command(const StageInput& in, StageContext&) {
+  auto argv = command_of(in.params);
+  if (argv.empty())
+    throw StageError("command stage: params.command must be a non-empty list [program, arg...]");
+  std::string err;
+  std::string prog = resolve_program(argv[0], &err);
+  if (prog.empty()) throw StageError("command stage: " + err);
+  argv[0] = prog;
+  ProgramRun r = run_program(argv, in.work_dir, input_document(in).dump());
+  if (r.wait_status != 0)
+    throw std::runtime_error("command '" + prog + "' failed: " + describe_status(r.wait_status));
+  std::string text = trim(r.out);
+  std::string from = "its stdout";
+  if (text.empty() && !in.work_dir.empty()) {
+    bool ok = false;
+    text = trim(slurp(in.work_dir + "/result.json", &ok));
+    from = "result.json";
+    if (!ok) text.clear();
+  }
+  if (text.empty())
+    throw StageError("command '" + prog + "' printed nothing on stdout and wrote no result.json");
+  Json result;
+  try {
+    result = Json::parse(text);
+  } catch (const std::exception& e) {
+    throw StageError("command '" + prog + "': " + from + " is not one JSON object (" + e.what() +
+                     "); it starts with: " + text.substr(0, 200));
+  }
+  if (!result.is_object())
+    throw StageError("command '" + prog + "': " + from +
+                     " is JSON but not an object: " + text.substr(0, 200));
+  StageOutput out;
+  out.result = std::move(result);
+  return out;
+}
+
+}  // namespace
+
+void register_command_stages(StageRegistry& registry) {
+  StageSpec s;
+  s.name = "command";
+  s.version = "1";
+  s.doc = "Run an external program: input document as JSON on stdin, one JSON object (the result) on stdout";
+  s.open_params = true;
+  ParamSpec cmd;
+  cmd.path = "command";
+  cmd.type = ParamType::StringList;
+  cmd.doc = "[program, arg, ...]; the program is looked up on PATH; its content hash is part of the version";
+  s.params.push_back(cmd);
+  s.check = [](const Json& params, std::vector<Diagnostic>& problems) {
+    auto argv = command_of(params);
+    if (argv.empty()) {
+      problems.push_back(Diagnostic{"", 0, 0, "command", "must be a non-empty list [program, arg, ...]"});
+      return;
+    }
+    std::string err;
+    std::string prog = resolve_program(argv[0], &err);
+    bool ok = false;
+    if (!prog.empty()) slurp(prog, &ok);
+    if (prog.empty() || !ok)
+      problems.push_back(
+          Diagnostic{"", 0, 0, "command[0]", err.empty() ? "cannot read program " + prog : err});
+  };
+  s.version_suffix = [](const Json& params) -> std::string {
+    auto argv = command_of(params);
+    if (argv.empty()) throw std::invalid_argument("command stage: params.command is empty");
+    std::string err;
+    std::string prog = resolve_program(argv[0], &err);
+    if (prog.empty()) throw std::invalid_argument("command stage: " + err);
+    bool ok = false;
+    std::string bytes = slurp(prog, &ok);
+    if (!ok) throw std::invalid_argument("command stage: cannot read program " + prog);
+    return sha256_hex(bytes);
+  };
+  s.run = run_command;
+  registry.add(std::move(s));
+}
+
+}  // namespace dpiflow
