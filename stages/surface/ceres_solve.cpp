@@ -6,6 +6,7 @@
 #include <ceres/ceres.h>
 #include <ceres/covariance.h>
 #include <ceres/dynamic_autodiff_cost_function.h>
+#include <Eigen/Dense>
 
 namespace dpiflow::surface::detail {
 namespace {
@@ -34,6 +35,23 @@ struct PointResidual {
 };
 
 }  // namespace
+
+// ceres::Covariance logs an error on a near-singular Jacobian; check first and leave the message to the
+// caller.
+bool well_conditioned(const CeresProblem& pb, const std::vector<double>& gamma) {
+  const int p = int(pb.expr->coefficients().size()), n = int(pb.rows.size());
+  auto jac = ceres_jacobian(pb, gamma);
+  Eigen::MatrixXd J =
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(jac.data(), n, p);
+  for (int j = 0; j < p; ++j) {
+    double s = J.col(j).norm();
+    if (!(s > 0)) return false;
+    J.col(j) /= s;
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(J);
+  const auto& sv = svd.singularValues();
+  return sv(p - 1) > 1e-13 * sv(0);
+}
 
 CeresOutcome ceres_solve(const CeresProblem& pb, std::vector<double> gamma0, bool covariance) {
   const int p = int(pb.expr->coefficients().size());
@@ -75,7 +93,7 @@ CeresOutcome ceres_solve(const CeresProblem& pb, std::vector<double> gamma0, boo
   out.report = summary.BriefReport();
   out.message = summary.message;
 
-  if (covariance && out.usable) {
+  if (covariance && out.usable && well_conditioned(pb, out.gamma)) {
     ceres::Covariance::Options copt;
     copt.algorithm_type = ceres::DENSE_SVD;
     copt.min_reciprocal_condition_number = 1e-14;

@@ -36,6 +36,9 @@ CeresOutcome ceres_solve(const CeresProblem& problem, std::vector<double> gamma0
 // d residual_i / d gamma_k at gamma for every row of the problem (n x p row-major), residual = sw*(y - f).
 std::vector<double> ceres_jacobian(const CeresProblem& problem, const std::vector<double>& gamma);
 
+// The column-scaled Jacobian at gamma has a reciprocal condition number above 1e-13.
+bool well_conditioned(const CeresProblem& problem, const std::vector<double>& gamma);
+
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 }  // namespace dpiflow::surface::detail

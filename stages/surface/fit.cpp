@@ -263,6 +263,62 @@ std::vector<int> complement(int n, const std::vector<int>& out) {
   return in;
 }
 
+// Bounded linear least squares: take the coefficients Ceres left at a bound as fixed, solve the others
+// exactly, and accept the result only if it is feasible and satisfies the optimality (KKT) conditions. gamma
+// in/out.
+bool polish_bounded(const Design& g, const VecL& t, const std::vector<double>& w, const Expression& e,
+                    const FitOptions& o, std::vector<double>& gamma) {
+  const int n = int(g.Z.rows()), p = int(g.Z.cols());
+  std::vector<int> state(std::size_t(p), 0);  // 0 free, -1 at lower, +1 at upper
+  std::vector<LD> lo(std::size_t(p), -INFINITY), hi(std::size_t(p), INFINITY);
+  for (int j = 0; j < p; ++j) {
+    auto it = o.bounds.find(e.coefficients()[std::size_t(j)]);
+    if (it == o.bounds.end()) continue;
+    LD s = 1 / g.A(j, j);  // gamma = coef * s
+    lo[std::size_t(j)] = it->second.first * s;
+    hi[std::size_t(j)] = it->second.second * s;
+    LD tol = 1e-7L * (1 + std::fabs(LD(gamma[std::size_t(j)])));
+    if (std::fabs(LD(gamma[std::size_t(j)]) - lo[std::size_t(j)]) <= tol)
+      state[std::size_t(j)] = -1;
+    else if (std::fabs(LD(gamma[std::size_t(j)]) - hi[std::size_t(j)]) <= tol)
+      state[std::size_t(j)] = 1;
+  }
+  VecL gm(p);
+  std::vector<int> free_cols;
+  VecL rhs = t;
+  for (int j = 0; j < p; ++j) {
+    if (state[std::size_t(j)] == 0) {
+      free_cols.push_back(j);
+      continue;
+    }
+    gm(j) = state[std::size_t(j)] < 0 ? lo[std::size_t(j)] : hi[std::size_t(j)];
+    rhs -= g.Z.col(j) * gm(j);
+  }
+  if (!free_cols.empty()) {
+    MatL Zf(n, int(free_cols.size()));
+    for (std::size_t k = 0; k < free_cols.size(); ++k) Zf.col(int(k)) = g.Z.col(free_cols[k]);
+    std::vector<int> rows(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) rows[std::size_t(i)] = i;
+    VecL gf = lsq(Zf, rhs, w, rows);
+    for (std::size_t k = 0; k < free_cols.size(); ++k) {
+      int j = free_cols[k];
+      if (gf(int(k)) < lo[std::size_t(j)] || gf(int(k)) > hi[std::size_t(j)]) return false;
+      gm(j) = gf(int(k));
+    }
+  }
+  VecL r = t - g.Z * gm;
+  for (int j = 0; j < p; ++j) {
+    if (state[std::size_t(j)] == 0) continue;
+    LD grad = 0;  // -1/2 d RSS / d gamma_j
+    for (int i = 0; i < n; ++i) grad += LD(w[std::size_t(i)]) * g.Z(i, j) * r(i);
+    LD scale = std::sqrt(LD(w.size())) * (1 + r.norm());
+    if (state[std::size_t(j)] < 0 && grad > 1e-9L * scale) return false;  // would decrease RSS by moving up
+    if (state[std::size_t(j)] > 0 && grad < -1e-9L * scale) return false;
+  }
+  for (int j = 0; j < p; ++j) gamma[std::size_t(j)] = double(gm(j));
+  return true;
+}
+
 }  // namespace
 
 FitResult fit(const Expression& e, const FitData& d, const FitOptions& o) {
@@ -423,9 +479,11 @@ FitResult fit(const Expression& e, const FitData& d, const FitOptions& o) {
   } else {
     // ---- Ceres: nonlinear models, robust losses, bounds ---------------------------------------------------
     std::vector<double> gamma0(std::size_t(p), 0.0);
+    Design g;
+    VecL tl;
     if (e.linear()) {
       // Scaling only (no centring), so that bounds on coefficients are bounds on gamma.
-      Design g = make_design(e, d, w, false);
+      g = make_design(e, d, w, false);
       MatL Zw(n, p);
       VecL t(n);
       for (int i = 0; i < n; ++i) {
@@ -436,6 +494,7 @@ FitResult fit(const Expression& e, const FitData& d, const FitOptions& o) {
       cp.A = to_double(g.A);
       VecL g0 = lsq(g.Z, t, w, all);  // least-squares start
       for (int j = 0; j < p; ++j) gamma0[std::size_t(j)] = double(g0(j));
+      tl = t;
     } else {
       cp.A.assign(std::size_t(p * p), 0.0);
       for (int j = 0; j < p; ++j) cp.A[std::size_t(j * p + j)] = 1;
@@ -474,6 +533,17 @@ FitResult fit(const Expression& e, const FitData& d, const FitOptions& o) {
     for (int j = 0; j < p; ++j)
       for (int k = 0; k < p; ++k)
         res.coef[std::size_t(j)] += cp.A[std::size_t(j * p + k)] * cr.gamma[std::size_t(k)];
+    if (e.linear() && o.loss == Loss::None && !o.bounds.empty()) {
+      // Ceres' projected steps crawl along an active bound: polish with an exact solve on the active set it
+      // found.
+      if (polish_bounded(g, tl, w, e, o, cr.gamma)) {
+        for (int j = 0; j < p; ++j)
+          res.coef[std::size_t(j)] = cp.A[std::size_t(j * p + j)] * cr.gamma[std::size_t(j)];
+        res.solver = "ceres+active-set";
+      } else {
+        res.warnings.push_back("bounded fit: the active-set polish did not verify; Ceres' solution kept");
+      }
+    }
     res.fitted.resize(std::size_t(n));
     res.residual.resize(std::size_t(n));
     for (int i = 0; i < n; ++i) {
@@ -498,7 +568,7 @@ FitResult fit(const Expression& e, const FitData& d, const FitOptions& o) {
           }
       }
     }
-    res.solver = "ceres";
+    if (res.solver.empty()) res.solver = "ceres";
     // Cross-validation by refits, started from the full solution.
     if (!folds.empty()) {
       double acc = 0, wsum = 0;

@@ -93,7 +93,12 @@ SurfaceSet SurfaceSet::from_json(const Json& r) {
     if (!s.is_object() || !s.contains("model") || !s["model"].is_string() || !s.contains("coefficients") ||
         !s["coefficients"].is_object())
       throw bad(std::string("surfaces.") + resp + " needs 'model' (string) and 'coefficients' (object)");
-    Impl::One one{Expression::parse(s["model"].get<std::string>(), names), {}};
+    Impl::One one;
+    try {
+      one.expr = Expression::parse(s["model"].get<std::string>(), names);
+    } catch (const ExpressionError& e) {
+      throw bad(std::string("surfaces.") + resp + ".model: " + e.what());
+    }
     for (const auto& c : one.expr.coefficients()) {
       if (!s["coefficients"].contains(c) || !s["coefficients"][c].is_number())
         throw bad(std::string("surfaces.") + resp + ": coefficient '" + c + "' missing or not a number");

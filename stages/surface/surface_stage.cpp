@@ -53,7 +53,7 @@ std::string short_num(double v) {
 }
 
 struct Point {
-  double v, theta_deg, d_um, orientation;
+  double v, theta_deg, d_m, d_um, orientation;
   std::string key;
   std::map<std::string, double> y;
 };
@@ -176,7 +176,8 @@ StageOutput run_surface(const StageInput& in, StageContext& ctx) {
     pt.key = u.key;
     pt.v = number_at(u, "velocity", true);
     pt.theta_deg = number_at(u, "angle", true) * 180.0 / std::numbers::pi;
-    pt.d_um = number_at(u, "carrier.diameter", true) * 1e6;
+    pt.d_m = number_at(u, "carrier.diameter", true);
+    pt.d_um = pt.d_m * 1e6;
     pt.orientation = number_at(u, "orientation", false);
     for (const auto& r : responses) {
       if (!u.result.contains(r) || !u.result[r].is_number())
@@ -334,7 +335,7 @@ StageOutput run_surface(const StageInput& in, StageContext& ctx) {
   for (auto& row : fit_rows.data) row[18] = thr.velocity;
 
   Json result;
-  result["carrier_diameter"] = d_um * 1e-6;
+  result["carrier_diameter"] = pts[0].d_m;
   result["variables"] = params["variables"];
   result["surfaces"] = surfaces;
   result["threshold_velocity"] = thr.velocity;
