@@ -1,0 +1,71 @@
+// Everything one stage II run needs, in SI units, built from the stage's canonical params
+// (inhaler_stage.cpp).
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "stages/dem/flow/swirl.hpp"
+#include "stages/dem/geometry/aerolizer.hpp"
+
+namespace dpiflow::inhaler {
+
+enum class DragLaw { SchillerNaumann, DiFelice };
+enum class CollisionModel { Impulse, Soft };
+enum class SizeDistribution { Mono, Uniform, LogNormal };
+
+struct InhalerConfig {
+  dem::AerolizerParams geometry;
+  std::string flow_model = "swirl";  // swirl | lattice
+  dem::SwirlParams swirl;
+  std::string lattice_file;
+  double lattice_reference_velocity = 40;
+  double inlet_velocity = 40;  // m/s per slot; Q = 2 A_slot V
+
+  // carriers
+  SizeDistribution distribution = SizeDistribution::Mono;
+  double diameter = 100e-6;     // mono size, uniform centre, log-normal median
+  double diameter_min = 70e-6;  // uniform bounds, log-normal clip
+  double diameter_max = 130e-6;
+  double sigma_g = 1.2;  // log-normal geometric standard deviation
+  double density = 1590;
+  int count = 1000;
+
+  // effects (forces); a disabled one is never evaluated
+  bool drag = true;
+  DragLaw drag_law = DragLaw::SchillerNaumann;
+  bool gravity = true;
+  Eigen::Vector3d g = Eigen::Vector3d(0, -9.81, 0);  // inhaler held horizontally, device axis along z
+  bool saffman = false;
+  bool magnus = false;
+  bool turbulent_dispersion = true;
+
+  // collisions
+  CollisionModel collision_model = CollisionModel::Impulse;
+  double restitution = 0.5;          // carrier-wall
+  double friction = 0.3;             // carrier-wall Coulomb
+  double rolling_friction = 0.002;   // carrier-wall rolling resistance (enduring contacts)
+  double carrier_restitution = 0.5;  // carrier-carrier
+  double carrier_friction = 0.3;
+  double v_min = 0.25;  // m/s: slower approaches are enduring contacts, not impacts
+  bool carrier_carrier = true;
+  double youngs_modulus = 3.2e9;  // carrier (soft model)
+  double poisson = 0.3;
+  double wall_youngs_modulus = 2.4e9;  // device plastic (soft model)
+  double wall_poisson = 0.37;
+
+  // injection from both capsule ends
+  double injection_duration = 0.2;         // s, carriers injected evenly over it, alternating ends
+  double injection_radial_velocity = 0.5;  // m/s outward along the capsule axis, on top of omega x r
+
+  // stepping and bookkeeping
+  double end_time = 2.0;
+  double sync_step = 1e-4;     // s, carrier-carrier collisions are searched once per sync step
+  double max_travel = 0.5e-3;  // m per free-flight step
+  double merge_time = 1e-3;    // s, a contact that resumes within this time continues the same record
+  double series_bin = 0.01;    // s, time-series bin width
+  std::uint64_t seed = 1;
+};
+
+}  // namespace dpiflow::inhaler
