@@ -1,0 +1,142 @@
+#include "store/report/report_db.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "store/report/report_error.hpp"
+
+namespace dpiflow::store::report {
+namespace {
+
+std::string quote_ident(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+Json cell(sqlite3_stmt* st, int c) {
+  switch (sqlite3_column_type(st, c)) {
+    case SQLITE_INTEGER:
+      return Json(std::int64_t(sqlite3_column_int64(st, c)));
+    case SQLITE_FLOAT:
+      return Json(sqlite3_column_double(st, c));
+    case SQLITE_NULL:
+      return Json(nullptr);
+    default: {
+      const auto* t = reinterpret_cast<const char*>(sqlite3_column_text(st, c));
+      return Json(std::string(t ? t : "", std::size_t(sqlite3_column_bytes(st, c))));
+    }
+  }
+}
+
+}  // namespace
+
+int ViewData::col(const std::string& column) const {
+  auto it = std::find(columns.begin(), columns.end(), column);
+  return it == columns.end() ? -1 : int(it - columns.begin());
+}
+
+bool ViewData::has(const std::vector<std::string>& cols) const {
+  for (const auto& c : cols)
+    if (col(c) < 0) return false;
+  return true;
+}
+
+std::string ViewData::text(std::size_t row, int c) const {
+  if (c < 0) return "";
+  const Json& v = rows[row][std::size_t(c)];
+  if (v.is_null()) return "";
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number_integer()) return std::to_string(v.get<std::int64_t>());
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v.get<double>());
+  return buf;
+}
+
+ReportDb::ReportDb(const std::string& path) : path_(path) {
+  if (!std::filesystem::exists(path)) throw ReportError("no store at " + path);
+  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw ReportError("cannot open store " + path + " read-only: " + msg);
+  }
+  sqlite3_busy_timeout(db_, 5000);
+  select("PRAGMA query_only = 1", {});
+  const auto t = select(
+      "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name IN ('campaign_task', "
+      "'task', 'campaign')",
+      {});
+  if (t.empty() || t[0][0].get<std::int64_t>() != 3)
+    throw ReportError(path + " is not a dpiflow store (no campaign, task and campaign_task tables)");
+}
+
+ReportDb::~ReportDb() {
+  sqlite3_close(db_);
+}
+
+std::vector<std::vector<Json>> ReportDb::select(const std::string& sql,
+                                                const std::vector<std::string>& params,
+                                                std::vector<std::string>* columns) {
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) {
+    std::string msg = sqlite3_errmsg(db_);
+    sqlite3_finalize(st);
+    throw ReportError("store " + path_ + ": " + msg + " in: " + sql);
+  }
+  for (std::size_t i = 0; i < params.size(); ++i)
+    sqlite3_bind_text(st, int(i + 1), params[i].c_str(), int(params[i].size()), SQLITE_TRANSIENT);
+  if (columns) {
+    columns->clear();
+    for (int c = 0; c < sqlite3_column_count(st); ++c) columns->push_back(sqlite3_column_name(st, c));
+  }
+  std::vector<std::vector<Json>> rows;
+  int rc;
+  while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+    std::vector<Json> row;
+    const int n = sqlite3_column_count(st);
+    row.reserve(std::size_t(n));
+    for (int c = 0; c < n; ++c) row.push_back(cell(st, c));
+    rows.push_back(std::move(row));
+  }
+  if (rc != SQLITE_DONE) {
+    std::string msg = sqlite3_errmsg(db_);
+    sqlite3_finalize(st);
+    throw ReportError("store " + path_ + ": " + msg + " in: " + sql);
+  }
+  sqlite3_finalize(st);
+  return rows;
+}
+
+std::vector<std::string> ReportDb::campaigns() {
+  std::vector<std::string> out;
+  for (const auto& r : select("SELECT name FROM campaign ORDER BY name", {}))
+    out.push_back(r[0].get<std::string>());
+  return out;
+}
+
+std::vector<std::string> ReportDb::views() {
+  std::vector<std::string> out;
+  for (const auto& r : select("SELECT name FROM sqlite_schema WHERE type = 'view' ORDER BY name", {}))
+    out.push_back(r[0].get<std::string>());
+  return out;
+}
+
+ViewData ReportDb::view(const std::string& name, const std::string& campaign) {
+  ViewData v;
+  v.name = name;
+  const auto all = views();
+  if (std::find(all.begin(), all.end(), name) == all.end()) return v;
+  v.exists = true;
+  v.rows =
+      select("SELECT v.* FROM " + quote_ident(name) +
+                 " v WHERE v.\"key\" IN (SELECT ct.\"key\" FROM campaign_task ct WHERE ct.campaign = ?1)",
+             {campaign}, &v.columns);
+  return v;
+}
+
+}  // namespace dpiflow::store::report
