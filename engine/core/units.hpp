@@ -24,6 +24,6 @@ std::optional<double> unit_factor(const std::string& unit, const std::string& si
 double canonical_double(double v);
 
 // Format an SI value in a display unit for messages and tables: format_quantity(1e-4, "um") == "100 um".
-std::string format_quantity(double si_value, const std::string& display_unit);
+std::string format_quantity(double si, const std::string& display_unit);  // (not "si_value": a macro of <signal.h>)
 
 }  // namespace dpiflow
