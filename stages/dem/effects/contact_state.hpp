@@ -1,0 +1,38 @@
+// What the pair effects share while one pair (or sphere-wall contact) is evaluated. The normal force is a
+// scalar along n (positive = repulsive on i), the tangential force and rolling torque are vectors.
+#pragma once
+#include "stages/dem/material.hpp"
+#include "stages/dem/particles.hpp"
+
+namespace dpiflow::dem {
+
+// Per-contact history, kept across neighbour rebuilds (neighbor_list.hpp carries it over).
+struct ContactHistory {
+  Vec3 xi = Vec3::Zero();   // tangential spring displacement (Mindlin), m
+  double a = 0;             // JKR contact radius of the last step (0 = not in JKR contact), m
+  double t_start = -1;      // log only: time the contact started (-1 = not in contact)
+  double peak_overlap = 0;  // log only
+  double peak_force = 0;    // log only: peak normal force, N
+};
+
+struct ContactRecord {
+  int i = 0, j = 0;  // particles; j < 0: wall number -1-j
+  double t_start = 0, t_end = 0, peak_overlap = 0, peak_force = 0;
+};
+
+struct ContactState {
+  const PairParams* p = nullptr;
+  Vec3 n;             // unit normal, from j to i
+  double delta = 0;   // overlap (= -gap)
+  double r_star = 0;  // R*
+  double m_star = 0;  // m*
+  // outputs
+  bool touching = false;
+  double a = 0;            // contact radius
+  double load = 0;         // |F_cn|: the elastic load friction and rolling scale with
+  double fn = 0;           // normal force along n on i
+  Vec3 ft = Vec3::Zero();  // tangential force on i
+  Vec3 mr = Vec3::Zero();  // rolling torque on i (minus on j)
+};
+
+}  // namespace dpiflow::dem

@@ -1,0 +1,33 @@
+// Fluid drag in a prescribed flow (one-way coupling, porosity 1):
+//   F_d = 0.5 C_D rho_f (pi d^2 / 4) |u - v| (u - v),   Re = rho_f d |u - v| / mu_f
+//   Di Felice 1994 (Int J Multiphase Flow 20:153) at eps = 1: C_D = (0.63 + 4.8 / sqrt(Re))^2
+//   Schiller & Naumann 1933: C_D = 24/Re (1 + 0.15 Re^0.687) for Re < 1000, 0.44 above
+//   optional Cunningham slip: F_d / Cc, Cc = 1 + Kn (1.257 + 0.4 exp(-1.1 / Kn)), Kn = 2 lambda / d
+#pragma once
+#include "stages/dem/effects/body_force.hpp"
+
+namespace dpiflow::dem {
+
+enum class DragModel { DiFelice, SchillerNaumann };
+
+// Drag coefficient at particle Reynolds number re (> 0).
+double drag_coefficient(DragModel m, double re);
+double cunningham_factor(double diameter, double mean_free_path);
+
+class Drag : public BodyForce {
+ public:
+  Drag(std::shared_ptr<const FlowField> flow, DragModel model, bool cunningham, double mean_free_path);
+  void apply(Particles& p, double t) override;
+  // Drag force on a sphere of diameter d moving at v in a fluid moving at u.
+  Vec3 force(double d, const Vec3& u, const Vec3& v) const;
+
+ private:
+  std::shared_ptr<const FlowField> flow_;
+  DragModel model_;
+  bool cunningham_;
+  double lambda_;
+};
+
+std::unique_ptr<BodyForce> make_drag(const BodyForceOptions& o);
+
+}  // namespace dpiflow::dem

@@ -1,0 +1,20 @@
+// Gravity: F = m g on every free particle.
+#pragma once
+#include "stages/dem/effects/body_force.hpp"
+
+namespace dpiflow::dem {
+
+class Gravity : public BodyForce {
+ public:
+  explicit Gravity(const Vec3& g) : g_(g) {}
+  void apply(Particles& p, double t) override;
+  double potential(const Particles& p) const override;
+  bool conservative() const override { return true; }
+
+ private:
+  Vec3 g_;
+};
+
+std::unique_ptr<BodyForce> make_gravity(const BodyForceOptions& o);
+
+}  // namespace dpiflow::dem

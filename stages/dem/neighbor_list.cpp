@@ -1,0 +1,120 @@
+#include "stages/dem/neighbor_list.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+
+namespace dpiflow::dem {
+namespace {
+
+inline std::size_t hash_cell(long long x, long long y, long long z, std::size_t mask) {
+  const auto h = static_cast<unsigned long long>(x) * 73856093ULL ^
+                 static_cast<unsigned long long>(y) * 19349663ULL ^
+                 static_cast<unsigned long long>(z) * 83492791ULL;
+  return static_cast<std::size_t>(h ^ (h >> 29)) & mask;
+}
+
+inline bool history_active(const ContactHistory& h) {
+  return h.a > 0 || h.t_start >= 0 || h.xi.squaredNorm() > 0;
+}
+
+}  // namespace
+
+bool NeighborList::needs_rebuild(const Particles& p) const {
+  if (members_.empty()) return false;
+  Vec3 mean = Vec3::Zero();
+  for (std::size_t k = 0; k < members_.size(); ++k)
+    mean += p.x[static_cast<std::size_t>(members_[k])] - x_ref_[k];
+  mean /= static_cast<double>(members_.size());
+  const double lim2 = 0.25 * skin_ * skin_;
+  for (std::size_t k = 0; k < members_.size(); ++k)
+    if ((p.x[static_cast<std::size_t>(members_[k])] - x_ref_[k] - mean).squaredNorm() > lim2) return true;
+  return false;
+}
+
+void NeighborList::build(const Particles& p, const std::vector<int>& members) {
+  ++builds_;
+  members_ = members;
+  const std::size_t n = members.size();
+  x_ref_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) x_ref_[k] = p.x[static_cast<std::size_t>(members[k])];
+  npi_.clear();
+  npj_.clear();
+  nhist_.clear();
+  if (n >= 2) {
+    double rmax = 0;
+    Vec3 lo = x_ref_[0];
+    for (std::size_t k = 0; k < n; ++k) {
+      rmax = std::max(rmax, p.radius[static_cast<std::size_t>(members[k])]);
+      lo = lo.cwiseMin(x_ref_[k]);
+    }
+    const double cs = 2 * rmax + range_ + skin_;
+    std::size_t tsize = 1;
+    while (tsize < 2 * n) tsize <<= 1;
+    const std::size_t mask = tsize - 1;
+    cell_start_.assign(tsize + 1, 0);
+    bucket_of_.resize(n);
+    cx_.resize(n);
+    cy_.resize(n);
+    cz_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Vec3 r = (x_ref_[k] - lo) / cs;
+      cx_[k] = static_cast<long long>(std::floor(r.x()));
+      cy_[k] = static_cast<long long>(std::floor(r.y()));
+      cz_[k] = static_cast<long long>(std::floor(r.z()));
+      bucket_of_[k] = static_cast<int>(hash_cell(cx_[k], cy_[k], cz_[k], mask));
+      ++cell_start_[static_cast<std::size_t>(bucket_of_[k]) + 1];
+    }
+    std::partial_sum(cell_start_.begin(), cell_start_.end(), cell_start_.begin());
+    cell_items_.resize(n);
+    {
+      std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+      for (std::size_t k = 0; k < n; ++k)
+        cell_items_[static_cast<std::size_t>(fill[static_cast<std::size_t>(bucket_of_[k])]++)] =
+            static_cast<int>(k);
+    }
+    const double extra = range_ + skin_;
+    std::array<std::size_t, 27> buckets{};
+    std::vector<int> found;
+    for (std::size_t k = 0; k < n; ++k) {
+      int nb = 0;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz)
+            buckets[static_cast<std::size_t>(nb++)] = hash_cell(cx_[k] + dx, cy_[k] + dy, cz_[k] + dz, mask);
+      std::sort(buckets.begin(), buckets.end());
+      const auto end = std::unique(buckets.begin(), buckets.end());
+      const int i = members[k];
+      const Vec3& xi = x_ref_[k];
+      const double ri = p.radius[static_cast<std::size_t>(i)];
+      found.clear();
+      for (auto b = buckets.begin(); b != end; ++b) {
+        for (int q = cell_start_[*b]; q < cell_start_[*b + 1]; ++q) {
+          const auto kk = static_cast<std::size_t>(cell_items_[static_cast<std::size_t>(q)]);
+          const int j = members[kk];
+          if (j <= i) continue;
+          const double cut = ri + p.radius[static_cast<std::size_t>(j)] + extra;
+          if ((x_ref_[kk] - xi).squaredNorm() < cut * cut) found.push_back(j);
+        }
+      }
+      std::sort(found.begin(), found.end());
+      for (int j : found) {
+        npi_.push_back(i);
+        npj_.push_back(j);
+      }
+    }
+  }
+  // carry the history over: both lists are sorted by (i, j)
+  nhist_.assign(npi_.size(), ContactHistory{});
+  std::size_t o = 0;
+  for (std::size_t q = 0; q < npi_.size() && o < pi.size(); ++q) {
+    while (o < pi.size() && (pi[o] < npi_[q] || (pi[o] == npi_[q] && pj[o] < npj_[q]))) ++o;
+    if (o < pi.size() && pi[o] == npi_[q] && pj[o] == npj_[q] && history_active(hist[o])) nhist_[q] = hist[o];
+  }
+  pi.swap(npi_);
+  pj.swap(npj_);
+  hist.swap(nhist_);
+}
+
+}  // namespace dpiflow::dem

@@ -1,0 +1,42 @@
+// Verlet list of the small particles, built on a hashed cell grid sized for them (the big bodies are handled
+// apart by the system: each small particle is tested directly against each large body). The displacement
+// criterion is measured relative to the mean displacement of the listed particles, so a uniformly drifting
+// agglomerate never triggers a rebuild: pair distances do not change under a common translation.
+// Per-pair contact history is carried across rebuilds.
+#pragma once
+#include <vector>
+
+#include "stages/dem/effects/contact_state.hpp"
+#include "stages/dem/particles.hpp"
+
+namespace dpiflow::dem {
+
+class NeighborList {
+ public:
+  // range: how far beyond touching a pair still interacts (vdW cut-off, JKR separation); skin: Verlet skin.
+  void configure(double range, double skin) {
+    range_ = range;
+    skin_ = skin;
+  }
+  void build(const Particles& p, const std::vector<int>& members);
+  bool needs_rebuild(const Particles& p) const;
+  double skin() const { return skin_; }
+  long builds() const { return builds_; }
+
+  // pairs (i < j) sorted by (i, j), with their history
+  std::vector<int> pi, pj;
+  std::vector<ContactHistory> hist;
+
+ private:
+  double range_ = 0, skin_ = 0;
+  long builds_ = 0;
+  std::vector<int> members_;
+  std::vector<Vec3> x_ref_;
+  // scratch
+  std::vector<int> cell_start_, cell_items_, bucket_of_;
+  std::vector<long long> cx_, cy_, cz_;
+  std::vector<int> npi_, npj_;
+  std::vector<ContactHistory> nhist_;
+};
+
+}  // namespace dpiflow::dem

@@ -1,0 +1,312 @@
+#include "stages/dem/system.hpp"
+
+#include <array>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include "engine/core/registry.hpp"
+#include "engine/core/stage.hpp"
+#include "stages/dem/effects/registry.hpp"
+#include "stages/dem/force_loop.hpp"
+
+namespace dpiflow::dem {
+namespace {
+
+using ForceFn = void (System::*)();
+
+template <unsigned F>
+constexpr ForceFn pick() {
+#ifdef DPIFLOW_DEM_ONLY_CONTACT
+  // the benchmark's comparison build: only hertz, damping and mindlin exist
+  if constexpr (valid_flags(F) && (F & ~(kHertz | kDamping | kMindlin)) == 0)
+    return &System::compute_forces<F>;
+  else
+    return nullptr;
+#else
+  if constexpr (valid_flags(F))
+    return &System::compute_forces<F>;
+  else
+    return nullptr;
+#endif
+}
+
+template <unsigned... I>
+constexpr std::array<ForceFn, sizeof...(I)> make_table(std::integer_sequence<unsigned, I...>) {
+  return {pick<I>()...};
+}
+
+const std::array<ForceFn, kFlagCombos>& force_table() {
+  static const auto table = make_table(std::make_integer_sequence<unsigned, kFlagCombos>{});
+  return table;
+}
+
+std::string fmt(double v) {
+  std::ostringstream o;
+  o.precision(4);
+  o << v;
+  return o.str();
+}
+
+}  // namespace
+
+void System::add_wall(std::shared_ptr<const WallSurface> s, int material, std::string name) {
+  walls_.push_back({std::move(s), material, std::move(name)});
+}
+
+void System::set_effects(const std::vector<std::string>& names) {
+  flags_ = 0;
+  body_.clear();
+  effect_names_.clear();
+  for (const auto& n : names) {
+    const EffectInfo* e = find_effect(n);
+    if (!e) {
+      std::string msg = "unknown effect '" + n + "'";
+      const auto hint = nearest(n, effect_keywords());
+      if (!hint.empty()) msg += " (did you mean '" + hint + "'?)";
+      msg += "; known effects:";
+      for (const auto& k : effect_keywords()) msg += " " + k;
+      throw std::invalid_argument(msg);
+    }
+    if (has(n)) continue;
+    effect_names_.push_back(n);
+    flags_ |= e->bit;
+    if (e->make) body_.push_back(e->make(options.body));
+  }
+  if ((flags_ & kHertz) && (flags_ & kJkr))
+    throw std::invalid_argument("effects 'hertz' and 'jkr' are alternative normal laws: name one of them");
+  if (!valid_flags(flags_))
+    throw std::invalid_argument(
+        "effects 'damping', 'mindlin' and 'rolling' act in contact: add 'hertz' or 'jkr'");
+}
+
+bool System::has(const std::string& effect) const {
+  for (const auto& e : effect_names_)
+    if (e == effect) return true;
+  return false;
+}
+
+bool System::conservative() const {
+  if (flags_ & (kDamping | kMindlin | kRolling | kJkr)) return false;
+  for (const auto& b : body_)
+    if (!b->conservative()) return false;
+  return true;
+}
+
+void System::init(double dt) {
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw StageError("time step must be positive and finite, got " + fmt(dt));
+  dt_ = dt;
+  materials.finalize();
+  const std::size_t n = particles.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (particles.material[i] < 0 || particles.material[i] >= materials.size())
+      throw StageError("particle " + std::to_string(i) + " has an unknown material id");
+    if (!(particles.radius[i] > 0))
+      throw StageError("particle " + std::to_string(i) + " has no positive radius");
+  }
+  for (const auto& w : walls_)
+    if (w.material < 0 || w.material >= materials.size())
+      throw StageError("wall '" + w.name + "' has no material");
+  ForceFn fn = force_table()[log_contacts_ ? (flags_ | kLog) : flags_];
+  if (!fn) throw std::invalid_argument("this build has no force loop for the requested effect combination");
+  force_fn_ = fn;
+  // interaction range beyond touching
+  double rmin = 1e300, rmax = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    rmin = std::min(rmin, particles.radius[i]);
+    rmax = std::max(rmax, particles.radius[i]);
+  }
+  range_ = 0;
+  if (flags_ & kVdw) range_ = std::max(range_, options.h_cut);
+  if (flags_ & kJkr) {
+    // the largest JKR separation distance |delta_f| = (3/4) c s_f over the material pairs, at the largest R*
+    for (int a = 0; a < materials.size(); ++a)
+      for (int b = 0; b < materials.size(); ++b) {
+        const auto& p = materials.pair(a, b);
+        if (p.work <= 0) continue;
+        const double rc = rmax * p.jkr_c;
+        range_ = std::max(range_, 1.01 * 0.75 * p.jkr_c * std::cbrt(rc / 4));
+      }
+  }
+  small_.clear();
+  large_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    (particles.radius[i] > options.large_ratio * rmin ? large_ : small_).push_back(static_cast<int>(i));
+  const double skin = options.skin > 0 ? options.skin : 0.5 * rmin;
+  list_.configure(range_, skin);
+  list_.pi.clear();
+  list_.pj.clear();
+  list_.hist.clear();
+  list_.build(particles, small_);
+  large_hist_.assign(large_.size(), std::vector<ContactHistory>(n));
+  wall_hist_.assign(walls_.size(), std::vector<ContactHistory>(n));
+  stats_ = RunStats{};
+  log_.clear();
+  max_overlap_ratio_ = 0;
+  through_wall_ = -1;
+  initialised_ = true;
+  compute_forces_dispatch();
+  energy0_ = conservative() ? total_energy() : 0;
+  energy_scale_ = std::max(std::abs(energy0_), particles.kinetic_energy());
+  guard();
+}
+
+void System::compute_forces_dispatch() {
+  (this->*force_fn_)();
+}
+
+void System::release(ContactHistory& h, int i, int j) {
+  if (h.t_start >= 0 && log_contacts_) log_.push_back({i, j, h.t_start, time_, h.peak_overlap, h.peak_force});
+  h = ContactHistory{};
+}
+
+void System::step() {
+  auto& P = particles;
+  const std::size_t n = P.size();
+  const double hdt = 0.5 * dt_;
+  for (std::size_t i = 0; i < n; ++i) {
+    P.v[i] += hdt * P.inv_mass[i] * P.f[i];
+    P.w[i] += hdt * P.inv_inertia[i] * P.t[i];
+    P.x[i] += dt_ * P.v[i];
+  }
+  time_ += dt_;
+  if (list_.needs_rebuild(P)) list_.build(P, small_);
+  compute_forces_dispatch();
+  for (std::size_t i = 0; i < n; ++i) {
+    P.v[i] += hdt * P.inv_mass[i] * P.f[i];
+    P.w[i] += hdt * P.inv_inertia[i] * P.t[i];
+  }
+  if (global_damping_ > 0) {
+    const double k = std::exp(-global_damping_ * dt_);
+    for (std::size_t i = 0; i < n; ++i) {
+      P.v[i] *= k;
+      P.w[i] *= k;
+    }
+  }
+  ++stats_.steps;
+  stats_.particle_steps += static_cast<double>(n);
+  stats_.rebuilds = list_.builds();
+  if (options.guard_interval > 0 && stats_.steps % options.guard_interval == 0) guard();
+}
+
+void System::run(long steps, const std::function<bool(const System&)>& every_step) {
+  for (long s = 0; s < steps; ++s) {
+    step();
+    if (every_step && !every_step(*this)) break;
+  }
+}
+
+void System::guard() const {
+  const auto& P = particles;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    if (!P.x[i].allFinite() || !P.v[i].allFinite() || !P.w[i].allFinite())
+      throw StageError("guard: particle " + std::to_string(i) +
+                       " has a non-finite position, velocity or spin at t = " + fmt(time_) + " s (step " +
+                       std::to_string(stats_.steps) + "); the time step " + fmt(dt_) +
+                       " s is probably too large for the contact stiffness");
+  }
+  if (through_wall_ >= 0) {
+    const auto i = static_cast<std::size_t>(through_wall_);
+    throw StageError("guard: particle " + std::to_string(i) + " (radius " + fmt(P.radius[i]) +
+                     " m) passed through wall '" + walls_[static_cast<std::size_t>(through_wall_id_)].name +
+                     "' at t = " + fmt(time_) +
+                     " s: its centre is behind the surface; reduce the time step or stiffen the contact");
+  }
+  if (max_overlap_ratio_ > options.overlap_limit) {
+    std::string other = overlap_j_ < 0
+                            ? "wall '" + walls_[static_cast<std::size_t>(-1 - overlap_j_)].name + "'"
+                            : "particle " + std::to_string(overlap_j_);
+    throw StageError("guard: overlap of particle " + std::to_string(overlap_i_) + " with " + other +
+                     " reached " + fmt(max_overlap_ratio_) + " of the smaller radius (limit " +
+                     fmt(options.overlap_limit) + ") at t <= " + fmt(time_) +
+                     " s; the contact is too soft for the impact or the particles were "
+                     "created overlapping");
+  }
+  if (conservative() && initialised_) {
+    const double e = total_energy();
+    energy_scale_ = std::max(energy_scale_, particles.kinetic_energy());
+    if (e - energy0_ > options.energy_tolerance * energy_scale_ && e - energy0_ > 1e-30)
+      throw StageError("guard: energy grew from " + fmt(energy0_) + " J to " + fmt(e) +
+                       " J in a conservative scene at t = " + fmt(time_) + " s (tolerance " +
+                       fmt(options.energy_tolerance) + " of the energy scale): the time step " + fmt(dt_) +
+                       " s does not resolve the forces");
+  }
+}
+
+double System::potential_energy() const {
+  double u = 0;
+  const auto& P = particles;
+  auto pair_u = [&](int i, int j, double gap) {
+    const auto ui = static_cast<std::size_t>(i);
+    const double ri = P.radius[ui];
+    const bool wall = j < 0;
+    const int mj =
+        wall ? walls_[static_cast<std::size_t>(-1 - j)].material : P.material[static_cast<std::size_t>(j)];
+    const double rj = wall ? 0 : P.radius[static_cast<std::size_t>(j)];
+    const auto& p = materials.pair(P.material[ui], mj);
+    const double rs = wall ? ri : ri * rj / (ri + rj);
+    if (flags_ & kHertz) u += effects::hertz_energy(p.e_star, rs, -gap);
+    if ((flags_ & kVdw) && p.hamaker > 0 && gap <= options.h_cut) {
+      auto pot = [&](double h) {
+        return wall ? effects::vdw_potential_sphere_plane(p.hamaker, ri, h)
+                    : effects::vdw_potential_sphere_sphere(p.hamaker, ri, rj, h);
+      };
+      const double hm = options.h_min;
+      const double shift = pot(options.h_cut);
+      if (gap >= hm)
+        u += pot(gap) - shift;
+      else {
+        const double fmin = wall ? effects::vdw_sphere_plane(p.hamaker, ri, hm)
+                                 : effects::vdw_sphere_sphere(p.hamaker, ri, rj, hm);
+        u += pot(hm) - shift + fmin * (gap - hm);
+      }
+    }
+  };
+  for_each_near(range_, pair_u);
+  for (const auto& b : body_) u += b->potential(P);
+  return u;
+}
+
+void System::for_each_near(double range, const std::function<void(int, int, double)>& fn) const {
+  const auto& P = particles;
+  for (std::size_t k = 0; k < list_.pi.size(); ++k) {
+    const auto i = static_cast<std::size_t>(list_.pi[k]), j = static_cast<std::size_t>(list_.pj[k]);
+    const double gap = (P.x[i] - P.x[j]).norm() - P.radius[i] - P.radius[j];
+    if (gap <= range) fn(list_.pi[k], list_.pj[k], gap);
+  }
+  for (std::size_t l = 0; l < large_.size(); ++l) {
+    const auto L = static_cast<std::size_t>(large_[l]);
+    for (std::size_t i = 0; i < P.size(); ++i) {
+      if (i == L) continue;
+      bool earlier = false;
+      for (std::size_t q = 0; q < l; ++q)
+        if (static_cast<std::size_t>(large_[q]) == i) earlier = true;
+      if (earlier) continue;
+      const double gap = (P.x[i] - P.x[L]).norm() - P.radius[i] - P.radius[L];
+      if (gap <= range) fn(static_cast<int>(i), static_cast<int>(L), gap);
+    }
+  }
+  WallContact wc;
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    for (std::size_t i = 0; i < P.size(); ++i)
+      if (walls_[w].surface->nearest(P.x[i], P.radius[i], range, time_, wc))
+        fn(static_cast<int>(i), -1 - static_cast<int>(w), wc.gap);
+}
+
+void System::close_contact_log() {
+  auto close = [&](ContactHistory& h, int i, int j) {
+    if (h.t_start >= 0) log_.push_back({i, j, h.t_start, time_, h.peak_overlap, h.peak_force});
+    h.t_start = -1;
+  };
+  for (std::size_t k = 0; k < list_.pi.size(); ++k) close(list_.hist[k], list_.pi[k], list_.pj[k]);
+  for (std::size_t l = 0; l < large_.size(); ++l)
+    for (std::size_t i = 0; i < particles.size(); ++i)
+      close(large_hist_[l][i], static_cast<int>(i), large_[l]);
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    for (std::size_t i = 0; i < particles.size(); ++i)
+      close(wall_hist_[w][i], static_cast<int>(i), -1 - static_cast<int>(w));
+}
+
+}  // namespace dpiflow::dem

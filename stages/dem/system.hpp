@@ -1,0 +1,122 @@
+// A DEM system: particles, materials, walls, a flow, the scene's effects, the integrator and the guard.
+//
+//   System s;  s.materials.add(...);  s.particles.add(...);  s.add_wall(...);
+//   s.set_effects({"hertz", "damping", "mindlin", "vdw"});  s.init(dt);  s.run(steps);
+//
+// Velocity Verlet for translation and rotation. The pair force loop is compiled once per valid effect
+// combination (force_loop.hpp) and picked once, in init(): an effect the scene does not name costs nothing.
+#pragma once
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "stages/dem/effects/body_force.hpp"
+#include "stages/dem/effects/contact_state.hpp"
+#include "stages/dem/effects/flags.hpp"
+#include "stages/dem/geometry/wall.hpp"
+#include "stages/dem/material.hpp"
+#include "stages/dem/neighbor_list.hpp"
+#include "stages/dem/particles.hpp"
+
+namespace dpiflow::dem {
+
+struct WallEntry {
+  std::shared_ptr<const WallSurface> surface;
+  int material = 0;
+  std::string name;
+};
+
+struct SystemOptions {
+  double h_min = 0.4e-9;           // vdW minimum separation, m [choice]
+  double h_cut = 100e-9;           // vdW cut-off, m [choice]
+  double skin = 0;                 // Verlet skin, m; 0 = 0.25 x the smallest diameter
+  double large_ratio = 4;          // bodies with radius > large_ratio x the smallest radius are handled apart
+  double overlap_limit = 0.5;      // guard: overlap / smaller radius
+  int guard_interval = 100;        // steps between guard checks
+  double energy_tolerance = 0.01;  // guard: allowed energy growth / energy scale, conservative scenes only
+  BodyForceOptions body;           // gravity vector, flow, drag model
+};
+
+struct RunStats {
+  long steps = 0;
+  long rebuilds = 0;
+  double particle_steps = 0;
+};
+
+class System {
+ public:
+  Particles particles;
+  MaterialTable materials;
+  SystemOptions options;
+
+  void add_wall(std::shared_ptr<const WallSurface> s, int material, std::string name = "wall");
+  const std::vector<WallEntry>& walls() const { return walls_; }
+  // Names from the effect table (effects/registry.hpp). Throws std::invalid_argument naming an unknown effect
+  // (with a "did you mean") or an invalid combination.
+  void set_effects(const std::vector<std::string>& names);
+  const std::vector<std::string>& effects() const { return effect_names_; }
+  bool has(const std::string& effect) const;
+  // An extra body force (e.g. the coating's centripetal pull); call after set_effects().
+  void add_body_force(std::unique_ptr<BodyForce> f) { body_.push_back(std::move(f)); }
+  // Global velocity damping: each step v *= exp(-rate dt), w likewise (coating and relaxation only); 0 = off.
+  void set_global_damping(double rate) { global_damping_ = rate; }
+  unsigned flags() const { return flags_; }
+  void enable_contact_log(bool on) { log_contacts_ = on; }
+
+  // Finalises the material table, splits small / large bodies, builds the neighbour list, computes forces.
+  void init(double dt);
+  void step();
+  void run(long steps, const std::function<bool(const System&)>& every_step = {});
+
+  double time() const { return time_; }
+  double dt() const { return dt_; }
+  const RunStats& stats() const { return stats_; }
+  bool conservative() const;  // no dissipative effect: the energy guard is armed
+  // Total energy (kinetic + Hertz + vdW + conservative body forces); meaningful for conservative scenes.
+  double potential_energy() const;
+  double total_energy() const { return particles.kinetic_energy() + potential_energy(); }
+  // Checks non-finite values, overlap, wall passage, energy growth; throws StageError with a diagnostic.
+  void guard() const;
+  // Pairs and sphere-wall pairs with gap <= range (range <= the list's range + skin): fn(i, j, gap), j < 0 =
+  // wall -1-j. Also visits each particle against the large bodies.
+  void for_each_near(double range, const std::function<void(int, int, double)>& fn) const;
+  // Contacts that ended (and, after close_contact_log(), those still open) when the log is enabled.
+  const std::vector<ContactRecord>& contact_log() const { return log_; }
+  void close_contact_log();
+  const std::vector<int>& large_bodies() const { return large_; }
+  double interaction_range() const { return range_; }
+
+  // the force loop (force_loop.hpp); public so the dispatch table can take its address
+  template <unsigned F>
+  void compute_forces();
+
+ private:
+  void compute_forces_dispatch();
+  void release(ContactHistory& h, int i, int j);
+  template <unsigned F, bool Wall>
+  void interact(int i, int j, const Vec3& n, double gap, double rj, const Vec3& vj, const Vec3& wj,
+                double inv_mj, double inv_ij, int mat_j, ContactHistory& h);
+
+  std::vector<WallEntry> walls_;
+  std::vector<std::string> effect_names_;
+  unsigned flags_ = 0;
+  bool log_contacts_ = false;
+  std::vector<std::unique_ptr<BodyForce>> body_;
+  std::vector<int> small_, large_;
+  NeighborList list_;
+  std::vector<std::vector<ContactHistory>> large_hist_, wall_hist_;
+  std::vector<ContactRecord> log_;
+  void (System::*force_fn_)() = nullptr;
+  double time_ = 0, dt_ = 0, range_ = 0, global_damping_ = 0;
+  RunStats stats_;
+  // guard state, updated by the force loop
+  double max_overlap_ratio_ = 0;
+  int overlap_i_ = -1, overlap_j_ = 0;
+  int through_wall_ = -1, through_wall_id_ = 0;
+  double energy0_ = 0;
+  mutable double energy_scale_ = 0;
+  bool initialised_ = false;
+};
+
+}  // namespace dpiflow::dem
