@@ -10,6 +10,8 @@ namespace dpiflow::store::report {
 namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
+// shares start at 0, with room above the highest bin
+const char* const kHistogramRange = "set yrange [0:*]\nset offsets 0, 0, graph 0.08, 0\n";
 
 std::string fmt(double x, int digits = 4) {
   if (!std::isfinite(x)) return "n/a";
@@ -246,7 +248,7 @@ Section fragments(SectionContext& ctx) {
       " [um]";
   p.ylabel = "share of the airborne drug per bin [-]";
   p.logx = true;
-  p.setup =
+  p.setup = std::string(kHistogramRange) +
       "set arrow from 5, graph 0 to 5, graph 1 nohead dt 2\nset label 'fine < 5 um' at 5, graph 0.95 right "
       "offset -1,0";
   std::size_t i = 0, n_impacts = 0;
@@ -378,10 +380,14 @@ Section surfaces(SectionContext& ctx) {
         }
       }
       p.setup += "set xrange [0:" + fmt(vmax * 1.05, 6) + "]\n";
-      sec.plots.push_back(render(*ctx.gnuplot, p,
-                                 "campaign " + ctx.campaign + "; " + std::to_string(n) + " impacts at " +
-                                     std::to_string(n_points) +
-                                     " (v, theta) points, mean and range over replicates; " + fit_note));
+      sec.notes.push_back(std::string(response) + (std::isfinite(d) ? ", D " + fmt(d) + " um" : "") + ": " +
+                          fit_note);
+      const bool drawn = fit_note.rfind("lines:", 0) == 0;
+      sec.plots.push_back(
+          render(*ctx.gnuplot, p,
+                 "campaign " + ctx.campaign + "; " + std::to_string(n) + " impacts at " +
+                     std::to_string(n_points) + " (v, theta) points, mean and range over replicates" +
+                     (drawn ? "; lines: fitted surface (raw fit)" : "; no fitted surface drawn")));
     }
   }
   return sec;
@@ -408,7 +414,9 @@ Section collisions(SectionContext& ctx) {
   pa.title = "Carrier-wall impact angle distribution (90 deg = normal)";
   pa.xlabel = "impact angle [deg]";
   pa.ylabel = pv.ylabel;
-  pa.setup = "set xrange [0:90]";
+  pa.setup = "set xrange [0:90]\n" + std::string(kHistogramRange);
+  pv.setup = kHistogramRange;
+  pn.setup = kHistogramRange;
   pn.title = "Carrier-wall impacts per carrier";
   pn.xlabel = "impacts per carrier";
   pn.ylabel = "share of carriers [-]";
