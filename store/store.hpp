@@ -80,6 +80,17 @@ struct StageCounts {
   int total = 0, done = 0, running = 0, failed = 0, pending = 0;
 };
 
+// What `gc` removed (or would remove, with dry_run).
+struct GcReport {
+  std::vector<std::string> keys;  // tasks removed
+  std::int64_t results = 0, rows = 0, attempts = 0, artefacts = 0;
+  std::int64_t orphan_dirs = 0;  // artefact directories without a task (e.g. after a crash mid-ingest)
+  std::uint64_t artefact_bytes = 0;
+};
+
+// The schema version this build writes (PRAGMA user_version after migration).
+int schema_version();
+
 class Store {
  public:
   enum class Mode { Coordinator, ReadOnly };
@@ -103,7 +114,12 @@ class Store {
   std::int64_t begin_attempt(const std::string& key, const AttemptInfo& info);
   void end_attempt(std::int64_t attempt, const AttemptInfo& info);  // for failed/timeout/cancelled/lost
   // Result + typed rows + attempt Ok for each task; one transaction for the batch, all or nothing.
+  // Throws StoreError naming the task, table, column and row of the first problem; nothing is written then,
+  // and every artefact_src is still where it was. A key that already has a result (run --rerun) is replaced.
   void ingest(std::vector<FinishedTask>& batch);
+  // The check ingest applies to one task, without writing: "" if it would be accepted, else the reason. Lets
+  // the scheduler find the bad task of a refused batch and ingest the others.
+  std::string validate(const FinishedTask& task);
   // Attempts left Running by a coordinator that died: mark them Lost and return them (for spool reconciliation).
   std::vector<LostAttempt> close_lost_attempts();
 
@@ -113,7 +129,13 @@ class Store {
   // Median wall seconds of ok attempts of a stage (for `plan` estimates); nullopt if none.
   std::optional<double> median_wall_s(const std::string& stage);
   // Every stored task of a stage (key, version, params), for `plan` to find a cached neighbour and diff it.
+  // with_results: also fill `result` (null where the task has none) and artefact_dir; typed rows not loaded.
   std::vector<StoredResult> tasks_of_stage(const std::string& stage, bool with_results = false);
+
+  // ---- maintenance (coordinator) -------------------------------------------------------------------------
+  // Delete tasks that no campaign references and that no referenced task needs (transitively), with their
+  // results, rows, attempts and artefacts, plus orphaned artefact directories. dry_run: only report.
+  GcReport gc(bool dry_run);
 
  private:
   struct Impl;

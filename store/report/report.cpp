@@ -285,6 +285,8 @@ ReportResult generate_report(const ReportOptions& options) {
       h << "<figure>";
       if (!p.svg.empty())
         h << p.svg;
+      else if (!options.plots)
+        h << "<p class=\"note\">plot not rendered (--no-plots)</p>";
       else
         h << "<p class=\"error\">plot not rendered: " << html_escape(p.error) << "</p>";
       h << "<figcaption>" << html_escape(p.title) << ". " << html_escape(p.caption)

@@ -1,0 +1,33 @@
+// `dpiflow sql "SELECT ..."`: one read-only SQL statement against the store.
+#include <iostream>
+
+#include "engine/cli/commands.hpp"
+#include "engine/cli/store_option.hpp"
+#include "store/query.hpp"
+
+namespace dpiflow::cli {
+namespace {
+
+CommandRegistrar reg("sql", 51, [](CLI::App& app, AppContext&) {
+  auto* sub =
+      app.add_subcommand("sql", "Run one read-only SQL statement (writes, ATTACH, pragma changes refused)");
+  auto text = std::make_shared<std::string>();
+  auto format = std::make_shared<std::string>("table");
+  auto store = add_store_option(sub);
+  sub->add_option("statement", *text, "the SQL statement")->required();
+  sub->add_option("--format", *format, "table, csv or json")->capture_default_str();
+  sub->footer(
+      "Example: dpiflow sql --store results/paper.sqlite \"SELECT stage, count(*) FROM task GROUP BY "
+      "stage\"");
+  return std::function<int()>([text, format, store]() {
+    return run_store_command([&]() {
+      const auto fmt = store::parse_format(*format);
+      store::Reader reader(resolve_store_path(*store));
+      store::write_table(reader.sql(*text), fmt, std::cout);
+      return int(kOk);
+    });
+  });
+});
+
+}  // namespace
+}  // namespace dpiflow::cli

@@ -1,0 +1,64 @@
+// `dpiflow status [CAMPAIGN]`: per stage done / running / failed / pending (a read-only open: works during a
+// run).
+#include <iostream>
+
+#include "engine/cli/commands.hpp"
+#include "engine/cli/store_option.hpp"
+#include "engine/core/registry.hpp"
+#include "store/lock.hpp"
+#include "store/query.hpp"
+#include "store/store.hpp"
+
+namespace dpiflow::cli {
+namespace {
+
+CommandRegistrar reg("status", 40, [](CLI::App& app, AppContext&) {
+  auto* sub =
+      app.add_subcommand("status", "Per stage: done, running, failed and pending tasks (works during a run)");
+  auto campaign = std::make_shared<std::string>();
+  auto format = std::make_shared<std::string>("table");
+  auto store = add_store_option(sub);
+  sub->add_option("campaign", *campaign, "one campaign (default: every campaign in the store)");
+  sub->add_option("--format", *format, "table, csv or json")->capture_default_str();
+  return std::function<int()>([campaign, format, store]() {
+    return run_store_command([&]() {
+      const auto fmt = store::parse_format(*format);
+      const auto path = resolve_store_path(*store);
+      std::string name = *campaign;
+      {
+        store::Reader reader(path);
+        auto known = reader.sql("SELECT name FROM campaign ORDER BY name");
+        std::vector<std::string> names;
+        for (auto& r : known.rows) names.push_back(r[0].get<std::string>());
+        if (!name.empty() && std::find(names.begin(), names.end(), name) == names.end()) {
+          std::string msg = "unknown campaign '" + name + "'";
+          auto hint = nearest(name, names);
+          if (!hint.empty()) msg += " (did you mean '" + hint + "'?)";
+          throw store::QueryError(msg);
+        }
+      }
+      auto s = store::Store::open(path, store::Store::Mode::ReadOnly);
+      store::Table t;
+      t.columns = {"stage", "total", "done", "running", "failed", "pending"};
+      int tot[5] = {0, 0, 0, 0, 0};
+      for (const auto& c : s->status(name)) {
+        t.rows.push_back(
+            {Json(c.stage), Json(c.total), Json(c.done), Json(c.running), Json(c.failed), Json(c.pending)});
+        int v[5] = {c.total, c.done, c.running, c.failed, c.pending};
+        for (int i = 0; i < 5; ++i) tot[i] += v[i];
+      }
+      if (fmt == store::Format::Table) {
+        t.rows.push_back(
+            {Json("(all)"), Json(tot[0]), Json(tot[1]), Json(tot[2]), Json(tot[3]), Json(tot[4])});
+        auto holder = store::CoordinatorLock::holder(path + ".lock");
+        std::cout << "store " << path << (name.empty() ? "" : ", campaign " + name) << "\n";
+        if (!holder.empty()) std::cout << "running: " << holder << "\n";
+      }
+      store::write_table(t, fmt, std::cout);
+      return int(kOk);
+    });
+  });
+});
+
+}  // namespace
+}  // namespace dpiflow::cli

@@ -1,0 +1,89 @@
+#include "engine/cli/store_option.hpp"
+
+#include <filesystem>
+#include <iostream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "engine/cli/commands.hpp"
+#include "engine/core/diagnostic.hpp"
+#include "store/query.hpp"
+#include "store/store.hpp"
+
+namespace fs = std::filesystem;
+
+namespace dpiflow::cli {
+
+std::shared_ptr<StoreOption> add_store_option(CLI::App* sub) {
+  auto opt = std::make_shared<StoreOption>();
+  auto* s = sub->add_option("--store", opt->store, "the store file (SQLite)");
+  auto* w =
+      sub->add_option("-w,--workflow", opt->workflow, "use the store named by this workflow's `store:` key");
+  s->excludes(w);
+  w->excludes(s);
+  return opt;
+}
+
+std::string resolve_store_path(const StoreOption& opt) {
+  if (!opt.store.empty()) return opt.store;
+  auto fail = [&](int line, int col, const std::string& path, const std::string& msg) {
+    Diagnostic d;
+    d.file = opt.workflow;
+    d.line = line;
+    d.column = col;
+    d.path = path;
+    d.message = msg;
+    return InputError({d});
+  };
+  if (opt.workflow.empty()) throw fail(0, 0, "", "give the store with --store PATH or -w WORKFLOW.yaml");
+  std::error_code ec;
+  if (!fs::exists(opt.workflow, ec)) throw fail(0, 0, "", "no such workflow file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(opt.workflow);
+  } catch (const YAML::Exception& e) {
+    throw fail(e.mark.line + 1, e.mark.column + 1, "", "malformed YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw fail(1, 1, "", "a workflow is a mapping with `campaign:` and `tasks:`");
+  std::string store;
+  if (auto s = root["store"]) {
+    if (!s.IsScalar() || s.Scalar().empty())
+      throw fail(s.Mark().line + 1, s.Mark().column + 1, "store", "expected a file path");
+    store = s.Scalar();
+  } else {
+    auto c = root["campaign"];
+    if (!c)
+      throw fail(1, 1, "campaign", "missing (needed to name the default store results/<campaign>.sqlite)");
+    if (!c.IsScalar() || c.Scalar().empty())
+      throw fail(c.Mark().line + 1, c.Mark().column + 1, "campaign", "expected a name");
+    store = "results/" + c.Scalar() + ".sqlite";
+  }
+  fs::path p(store);
+  if (p.is_relative()) p = fs::path(opt.workflow).parent_path() / p;
+  return p.lexically_normal().string();
+}
+
+int run_store_command(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const store::QueryError& e) {
+    std::cerr << "dpiflow: error: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const store::StoreBusy& e) {
+    std::cerr << "dpiflow: error: " << e.what() << "\n";
+    return kStoreBusy;
+  } catch (const store::StoreError& e) {
+    // Opening problems (no store, not a store, newer schema) are the user's input; anything else is internal.
+    std::string msg = e.what();
+    std::cerr << "dpiflow: error: " << msg << "\n";
+    if (msg.rfind("no store at", 0) == 0 || msg.find("not a dpiflow store") != std::string::npos ||
+        msg.find("schema version") != std::string::npos || msg.rfind("cannot open store", 0) == 0)
+      return kBadInput;
+    return kInternal;
+  } catch (const InputError& e) {
+    std::cerr << e.what() << "\n";
+    return kBadInput;
+  }
+}
+
+}  // namespace dpiflow::cli

@@ -1,0 +1,30 @@
+// The `--store PATH` / `-w WORKFLOW.yaml` option every store-reading command takes, and the mapping of store
+// exceptions to exit codes those commands share.
+#pragma once
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace dpiflow::cli {
+
+struct StoreOption {
+  std::string store;     // --store PATH
+  std::string workflow;  // -w WORKFLOW.yaml
+};
+
+// Adds --store and -w (mutually exclusive) to `sub`. The returned object outlives setup (captured by the
+// runner).
+std::shared_ptr<StoreOption> add_store_option(CLI::App* sub);
+
+// The store path: --store as given, or the workflow's `store:` key (default "results/<campaign>.sqlite"),
+// resolved relative to the workflow file's directory. Only those two keys of the workflow are read (yaml-cpp
+// directly), so a workflow that does not validate still names its store. Throws InputError (file:line:col).
+std::string resolve_store_path(const StoreOption& opt);
+
+// Runs `body` and turns exceptions into the documented exit codes with a one-line message on stderr:
+// QueryError / InputError / a missing or foreign store -> kBadInput, StoreBusy -> kStoreBusy.
+int run_store_command(const std::function<int()>& body);
+
+}  // namespace dpiflow::cli

@@ -1,0 +1,87 @@
+// Reading a store for users: filtered view queries, read-only SQL, a task's provenance, and the formats they
+// are written in (table, CSV, JSON). Every connection here is read-only (SQLITE_OPEN_READONLY + PRAGMA
+// query_only + an authorizer), so these work while a coordinator runs and can never change the store.
+#pragma once
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/core/json.hpp"
+
+namespace dpiflow::store {
+
+namespace sql {
+class Db;
+}
+
+// A bad query from the user (unknown view or column, malformed --where, refused SQL): exit code kBadInput.
+class QueryError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Rows of a query: each cell is a Json null, integer, float or string.
+struct Table {
+  std::vector<std::string> columns;
+  std::vector<std::vector<Json>> rows;
+};
+
+struct ViewQuery {
+  std::string view;
+  std::vector<std::string> where;    // "col OP value", OP one of = != < <= > >= ~ (LIKE); ANDed
+  std::vector<std::string> columns;  // empty = every column of the view
+  std::vector<std::string> order;    // "col" or "col desc" / "col asc"
+  std::optional<std::int64_t> limit;
+  std::string campaign;  // "" = every campaign
+};
+
+// One parsed --where expression. The value is always bound as a parameter, never spliced into SQL.
+struct WhereTerm {
+  std::string column;
+  std::string op;  // = != < <= > >= ~
+  Json value;      // number, string, or null (`= null` / `!= null` mean IS NULL / IS NOT NULL)
+};
+// Throws QueryError with the expression and what is wrong.
+WhereTerm parse_where(const std::string& expr);
+
+class Reader {
+ public:
+  // Throws QueryError if there is no store at `store_path` or it is not a dpiflow store.
+  explicit Reader(const std::string& store_path);
+  ~Reader();
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  std::vector<std::string> views();
+  // Columns of a view; QueryError naming the known views (with a did-you-mean) if unknown.
+  std::vector<std::string> columns_of(const std::string& view);
+  Table query(const ViewQuery& q);
+  // One read-only SQL statement. QueryError if it is not exactly one statement, or writes, attaches, or
+  // changes a pragma (the authorizer's reason is in the message).
+  Table sql(const std::string& text);
+  // Provenance of one task by key or unique key prefix: stage, version, params, campaigns with labels,
+  // upstream and downstream keys, attempts, result, typed row counts and artefact files.
+  Json show(const std::string& key_prefix);
+  // The schema version and counts of the core tables (for `status`).
+  Json summary();
+
+ private:
+  std::string path_;
+  std::unique_ptr<sql::Db> db_;
+  std::string denied_;  // why the authorizer refused the last statement
+  static int authorize(void*, int, const char*, const char*, const char*, const char*);
+  Table run(const std::string& text, const std::vector<Json>& params);
+};
+
+enum class Format { Table, Csv, Json };
+// "table" | "csv" | "json"; QueryError otherwise.
+Format parse_format(const std::string& s);
+void write_table(const Table& t, Format f, std::ostream& out);
+// Write `content` to `path` atomically: a temporary file in the same directory, fsync, rename.
+void write_file_atomic(const std::string& path, const std::string& content);
+
+}  // namespace dpiflow::store

@@ -1,0 +1,381 @@
+// Store: opening (lock, pragmas, migration, stage schema), campaigns, attempts and reading.
+// Ingest lives in ingest.cpp, gc in gc.cpp.
+#include "store/store.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "store/store_impl.hpp"
+
+namespace fs = std::filesystem;
+
+namespace dpiflow::store {
+
+const char* to_string(AttemptStatus s) {
+  switch (s) {
+    case AttemptStatus::Running:
+      return "running";
+    case AttemptStatus::Ok:
+      return "ok";
+    case AttemptStatus::Failed:
+      return "failed";
+    case AttemptStatus::Timeout:
+      return "timeout";
+    case AttemptStatus::Cancelled:
+      return "cancelled";
+    case AttemptStatus::Lost:
+      return "lost";
+  }
+  return "failed";
+}
+
+void Store::Impl::load_catalogue() {
+  tables = load_table_catalogue(*db);
+  by_stage.clear();
+  for (const auto& [name, meta] : tables) by_stage[meta.stage].push_back(&meta);
+}
+
+void Store::Impl::require_coordinator(const char* what) const {
+  if (mode != Mode::Coordinator)
+    throw StoreError(std::string(what) + " needs a coordinator store (opened read-only)");
+}
+
+Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Store::~Store() = default;
+
+std::unique_ptr<Store> Store::open(const std::string& path, Mode mode, const StageRegistry* registry) {
+  auto impl = std::make_unique<Impl>();
+  impl->path = path;
+  impl->mode = mode;
+  impl->registry = registry;
+  if (mode == Mode::Coordinator) {
+    std::error_code ec;
+    auto parent = fs::path(path).parent_path();
+    if (!parent.empty()) fs::create_directories(parent, ec);
+    if (ec)
+      throw StoreError("cannot create directory " + parent.string() + " for store " + path + ": " +
+                       ec.message());
+    impl->lock = std::make_unique<CoordinatorLock>(path + ".lock", path);
+    impl->db = std::make_unique<sql::Db>(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+    auto& db = *impl->db;
+    db.exec("PRAGMA busy_timeout = 5000");
+    {
+      auto q = db.prepare("PRAGMA journal_mode = WAL");
+      std::string jm = q->step() ? q->text(0) : "";
+      if (jm != "wal")
+        throw StoreError("store " + path + ": cannot switch to WAL mode (journal_mode is '" + jm + "')");
+    }
+    db.exec("PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON");
+    migrate(db);
+    if (registry) refresh_stage_schema(db, *registry);
+    fs::create_directories(path + ".artefacts", ec);
+    fs::create_directories(path + ".spool", ec);
+  } else {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw StoreError("no store at " + path);
+    impl->db = std::make_unique<sql::Db>(path, SQLITE_OPEN_READONLY);
+    auto& db = *impl->db;
+    db.exec("PRAGMA busy_timeout = 5000; PRAGMA query_only = 1");
+    auto v = db.scalar("PRAGMA user_version");
+    if (v == 0) throw StoreError("file " + path + " is not a dpiflow store (user_version 0)");
+    if (v > schema_version())
+      throw StoreError("store " + path + " has schema version " + std::to_string(v) +
+                       ", newer than this dpiflow (" + std::to_string(schema_version()) + ")");
+    if (v < schema_version())
+      throw StoreError("store " + path + " has schema version " + std::to_string(v) +
+                       ", older than this dpiflow (" + std::to_string(schema_version()) +
+                       "); a coordinator command (dpiflow run, dpiflow gc) " + "migrates it");
+  }
+  impl->load_catalogue();
+  return std::unique_ptr<Store>(new Store(std::move(impl)));
+}
+
+const std::string& Store::path() const {
+  return impl_->path;
+}
+std::string Store::artefact_root() const {
+  return impl_->path + ".artefacts";
+}
+std::string Store::spool_dir() const {
+  return impl_->path + ".spool";
+}
+
+// ---- campaigns
+// -----------------------------------------------------------------------------------------------
+void Store::register_campaign(const Workflow& wf) {
+  impl_->require_coordinator("register_campaign");
+  auto& db = *impl_->db;
+  const double now = now_unix();
+  std::error_code ec;
+  auto file = wf.file.empty() ? std::string() : fs::absolute(wf.file, ec).string();
+  sql::Transaction txn(db);
+  {
+    auto q = db.use(
+        "INSERT INTO campaign(name, workflow_file, created, last_run) VALUES (?1, ?2, ?3, ?3) "
+        "ON CONFLICT(name) DO UPDATE SET workflow_file = excluded.workflow_file, last_run = "
+        "excluded.last_run");
+    q->bind(1, wf.campaign).bind(2, file).bind(3, now);
+    q->run();
+  }
+  {
+    // Membership is the workflow's current task list: a task dropped from the file is no longer referenced
+    // (and becomes collectable by gc unless another campaign or task needs it).
+    auto q = db.use("DELETE FROM campaign_task WHERE campaign = ?");
+    q->bind(1, wf.campaign);
+    q->run();
+  }
+  auto ins_task = db.use(
+      "INSERT INTO task(key, stage, version, params, created) VALUES (?, ?, ?, ?, ?) ON CONFLICT(key) DO "
+      "NOTHING");
+  auto ins_member = db.use("INSERT INTO campaign_task(campaign, key, name, labels) VALUES (?, ?, ?, ?)");
+  auto ins_input = db.use(
+      "INSERT INTO task_input(key, ordinal, upstream_key, name) VALUES (?, ?, ?, ?) ON CONFLICT DO NOTHING");
+  for (const auto& t : wf.tasks) {
+    ins_task->bind(1, t.key).bind(2, t.stage).bind(3, t.version).bind(4, t.params.dump()).bind(5, now);
+    ins_task->run();
+    ins_task->reset();
+  }
+  for (const auto& t : wf.tasks) {
+    ins_member->bind(1, wf.campaign)
+        .bind(2, t.key)
+        .bind(3, t.name)
+        .bind(4, t.labels.is_null() ? std::string("{}") : t.labels.dump());
+    ins_member->run();
+    ins_member->reset();
+    for (std::size_t i = 0; i < t.upstream.size(); ++i) {
+      ins_input->bind(1, t.key)
+          .bind(2, std::int64_t(i))
+          .bind(3, t.upstream[i])
+          .bind(4, i < t.upstream_names.size() ? t.upstream_names[i] : std::string());
+      ins_input->run();
+      ins_input->reset();
+    }
+  }
+  txn.commit();
+}
+
+std::unordered_set<std::string> Store::done_keys(const std::vector<std::string>& keys) {
+  auto& db = *impl_->db;
+  std::unordered_set<std::string> out;
+  if (keys.size() < 256) {
+    auto q = db.use("SELECT 1 FROM result WHERE key = ?");
+    for (const auto& k : keys) {
+      q->bind(1, k);
+      if (q->step()) out.insert(k);
+      q->reset();
+    }
+    return out;
+  }
+  // Many keys: one scan of the result keys into a hash set is cheaper than a lookup per key.
+  std::unordered_set<std::string> all;
+  {
+    auto q = db.use("SELECT key FROM result");
+    while (q->step()) all.insert(q->text(0));
+  }
+  for (const auto& k : keys)
+    if (all.count(k)) out.insert(k);
+  return out;
+}
+
+// ---- attempts
+// ------------------------------------------------------------------------------------------------
+namespace {
+std::string warnings_json(const std::vector<std::string>& w) {
+  return Json(w).dump();
+}
+void bind_number_or_null(sql::Stmt& s, int i, double v) {
+  if (std::isfinite(v))
+    s.bind(i, v);
+  else
+    s.bind_null(i);
+}
+}  // namespace
+
+std::int64_t Store::begin_attempt(const std::string& key, const AttemptInfo& info) {
+  impl_->require_coordinator("begin_attempt");
+  auto& db = *impl_->db;
+  auto q = db.use(
+      "INSERT INTO attempt(key, executor, host, job_id, start, status, dpiflow_version, stage_version) "
+      "VALUES (?, ?, ?, ?, ?, 'running', ?, ?)");
+  q->bind(1, key)
+      .bind(2, info.executor)
+      .bind(3, info.host)
+      .bind(4, info.job_id)
+      .bind(5, info.start_unix > 0 ? info.start_unix : now_unix())
+      .bind(6, info.dpiflow_version)
+      .bind(7, info.stage_version);
+  try {
+    q->run();
+  } catch (const StoreError& e) {
+    throw StoreError("cannot begin an attempt of task " + key + " (is it registered?): " + e.what());
+  }
+  return db.last_insert_rowid();
+}
+
+void Store::end_attempt(std::int64_t attempt, const AttemptInfo& info) {
+  impl_->require_coordinator("end_attempt");
+  if (info.status == AttemptStatus::Running || info.status == AttemptStatus::Ok)
+    throw StoreError(std::string("end_attempt with status '") + to_string(info.status) +
+                     "': an attempt ends ok only through ingest");
+  auto& db = *impl_->db;
+  auto q = db.use(
+      "UPDATE attempt SET \"end\" = ?, status = ?, error = ?, wall_s = ?, cpu_s = ?, peak_rss_mb = ?, "
+      "job_id = CASE WHEN ? = '' THEN job_id ELSE ? END, warnings = ? WHERE id = ?");
+  q->bind(1, info.end_unix > 0 ? info.end_unix : now_unix())
+      .bind(2, to_string(info.status))
+      .bind(3, info.error);
+  bind_number_or_null(*q, 4, info.wall_s);
+  bind_number_or_null(*q, 5, info.cpu_s);
+  bind_number_or_null(*q, 6, info.peak_rss_mb);
+  q->bind(7, info.job_id).bind(8, info.job_id).bind(9, warnings_json(info.warnings)).bind(10, attempt);
+  q->run();
+  if (db.changes() != 1) throw StoreError("end_attempt: no attempt with id " + std::to_string(attempt));
+}
+
+std::vector<LostAttempt> Store::close_lost_attempts() {
+  impl_->require_coordinator("close_lost_attempts");
+  auto& db = *impl_->db;
+  std::vector<LostAttempt> out;
+  sql::Transaction txn(db);
+  {
+    auto q = db.use(
+        "UPDATE attempt SET status = 'lost', \"end\" = ?, "
+        "error = CASE WHEN error = '' THEN 'the coordinator ended while the attempt was running' ELSE error "
+        "END "
+        "WHERE status = 'running' RETURNING id, key");
+    q->bind(1, now_unix());
+    while (q->step()) out.push_back({q->integer(0), q->text(1)});
+  }
+  txn.commit();
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.attempt < b.attempt; });
+  return out;
+}
+
+// ---- reading
+// -------------------------------------------------------------------------------------------------
+namespace {
+Json cell(const sql::Stmt& s, int c) {
+  switch (s.type(c)) {
+    case SQLITE_INTEGER:
+      return Json(s.integer(c));
+    case SQLITE_FLOAT:
+      return Json(s.real(c));
+    case SQLITE_NULL:
+      return Json(nullptr);
+    default:
+      return Json(s.text(c));
+  }
+}
+}  // namespace
+
+std::optional<StoredResult> Store::load(const std::string& key) {
+  auto& db = *impl_->db;
+  StoredResult out;
+  {
+    auto q = db.use(
+        "SELECT task.stage, task.version, task.params, result.result, artefact.path FROM result "
+        "JOIN task ON task.key = result.key LEFT JOIN artefact ON artefact.key = result.key WHERE result.key "
+        "= ?");
+    q->bind(1, key);
+    if (!q->step()) return std::nullopt;
+    out.key = key;
+    out.stage = q->text(0);
+    out.version = q->text(1);
+    out.params = Json::parse(q->text(2));
+    out.result = Json::parse(q->text(3));
+    if (!q->is_null(4)) out.artefact_dir = (fs::path(artefact_root()) / q->text(4)).string();
+  }
+  auto it = impl_->by_stage.find(out.stage);
+  if (it != impl_->by_stage.end()) {
+    for (const TableMeta* t : it->second) {
+      std::string sel = "SELECT ";
+      Rows rows;
+      for (std::size_t i = 0; i < t->columns.size(); ++i) {
+        sel += (i ? ", " : "") + sql::quote_ident(t->columns[i].name);
+        rows.columns.push_back(t->columns[i].name);
+      }
+      if (t->columns.empty()) sel += "\"row\"";
+      sel += " FROM " + sql::quote_ident(t->name) + " WHERE \"key\" = ? ORDER BY \"row\"";
+      auto q = db.use(sel);
+      q->bind(1, key);
+      while (q->step()) {
+        Json r = Json::array();
+        for (int c = 0; c < int(t->columns.size()); ++c) r.push_back(cell(*q, c));
+        rows.data.push_back(std::move(r));
+      }
+      if (!rows.data.empty()) out.tables.emplace(t->name, std::move(rows));
+    }
+  }
+  return out;
+}
+
+std::vector<StageCounts> Store::status(const std::string& campaign) {
+  auto& db = *impl_->db;
+  // Latest attempt per task decides running/failed; lost and cancelled attempts are re-run by the next
+  // `dpiflow run`, so their tasks count as pending. Stages in pipeline order (first registration).
+  auto q = db.use(R"sql(
+WITH ks AS (SELECT key, min(rowid) AS ord FROM campaign_task WHERE ?1 = '' OR campaign = ?1 GROUP BY key),
+last AS (SELECT key, max(id) AS id FROM attempt WHERE key IN (SELECT key FROM ks) GROUP BY key)
+SELECT task.stage, count(*),
+       sum(result.key IS NOT NULL),
+       sum(result.key IS NULL AND attempt.status = 'running'),
+       sum(result.key IS NULL AND attempt.status IN ('failed', 'timeout'))
+FROM ks JOIN task ON task.key = ks.key
+LEFT JOIN result ON result.key = ks.key
+LEFT JOIN last ON last.key = ks.key
+LEFT JOIN attempt ON attempt.id = last.id
+GROUP BY task.stage ORDER BY min(ks.ord))sql");
+  q->bind(1, campaign);
+  std::vector<StageCounts> out;
+  while (q->step()) {
+    StageCounts c;
+    c.stage = q->text(0);
+    c.total = int(q->integer(1));
+    c.done = int(q->integer(2));
+    c.running = int(q->integer(3));
+    c.failed = int(q->integer(4));
+    c.pending = c.total - c.done - c.running - c.failed;
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::optional<double> Store::median_wall_s(const std::string& stage) {
+  auto& db = *impl_->db;
+  auto q = db.use(
+      "SELECT attempt.wall_s FROM attempt JOIN task ON task.key = attempt.key "
+      "WHERE task.stage = ? AND attempt.status = 'ok' AND attempt.wall_s IS NOT NULL ORDER BY "
+      "attempt.wall_s");
+  q->bind(1, stage);
+  std::vector<double> v;
+  while (q->step()) v.push_back(q->real(0));
+  if (v.empty()) return std::nullopt;
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::vector<StoredResult> Store::tasks_of_stage(const std::string& stage, bool with_results) {
+  auto& db = *impl_->db;
+  auto q = db.use(
+      "SELECT task.key, task.version, task.params, result.result, artefact.path FROM task "
+      "LEFT JOIN result ON result.key = task.key LEFT JOIN artefact ON artefact.key = task.key "
+      "WHERE task.stage = ? ORDER BY task.rowid");
+  q->bind(1, stage);
+  std::vector<StoredResult> out;
+  while (q->step()) {
+    StoredResult r;
+    r.key = q->text(0);
+    r.stage = stage;
+    r.version = q->text(1);
+    r.params = Json::parse(q->text(2));
+    if (with_results) {
+      if (!q->is_null(3)) r.result = Json::parse(q->text(3));
+      if (!q->is_null(4)) r.artefact_dir = (fs::path(artefact_root()) / q->text(4)).string();
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace dpiflow::store
