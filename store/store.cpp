@@ -213,6 +213,17 @@ std::int64_t Store::begin_attempt(const std::string& key, const AttemptInfo& inf
   return db.last_insert_rowid();
 }
 
+std::vector<std::int64_t> Store::begin_attempts(
+    const std::vector<std::pair<std::string, AttemptInfo>>& starts) {
+  impl_->require_coordinator("begin_attempts");
+  std::vector<std::int64_t> ids;
+  ids.reserve(starts.size());
+  sql::Transaction txn(*impl_->db);
+  for (const auto& [key, info] : starts) ids.push_back(begin_attempt(key, info));
+  txn.commit();
+  return ids;
+}
+
 void Store::end_attempt(std::int64_t attempt, const AttemptInfo& info) {
   impl_->require_coordinator("end_attempt");
   if (info.status == AttemptStatus::Running || info.status == AttemptStatus::Ok)

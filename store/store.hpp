@@ -112,6 +112,8 @@ class Store {
   // Which of `keys` have a stored result (a cache hit).
   std::unordered_set<std::string> done_keys(const std::vector<std::string>& keys);
   std::int64_t begin_attempt(const std::string& key, const AttemptInfo& info);
+  // The same for many tasks in one transaction (one commit instead of one per task); ids in input order.
+  std::vector<std::int64_t> begin_attempts(const std::vector<std::pair<std::string, AttemptInfo>>& starts);
   void end_attempt(std::int64_t attempt, const AttemptInfo& info);  // for failed/timeout/cancelled/lost
   // Result + typed rows + attempt Ok for each task; one transaction for the batch, all or nothing.
   // Throws StoreError naming the task, table, column and row of the first problem; nothing is written then,

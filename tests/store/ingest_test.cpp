@@ -163,6 +163,15 @@ TEST_F(IngestTest, RerunReplacesResultRowsAndArtefacts) {
   EXPECT_EQ(count("SELECT count(*) FROM attempt WHERE key = '" + fake_key(0) + "' AND status = 'ok'"), 2);
 }
 
+TEST_F(IngestTest, BeginAttemptsIsAllOrNothing) {
+  auto ids = store->begin_attempts({{fake_key(0), running_info()}, {fake_key(1), running_info()}});
+  ASSERT_EQ(ids.size(), 2u);
+  EXPECT_EQ(ids[1], ids[0] + 1);
+  EXPECT_THROW(store->begin_attempts({{fake_key(2), running_info()}, {"unregistered", running_info()}}),
+               StoreError);
+  EXPECT_EQ(count("SELECT count(*) FROM attempt"), 2);
+}
+
 TEST_F(IngestTest, EndAttemptAndLostAttempts) {
   auto a = store->begin_attempt(fake_key(0), running_info());
   auto b = store->begin_attempt(fake_key(1), running_info());
