@@ -113,7 +113,8 @@ TEST(SurfaceStage, FitsTheFourResponsesOfAGroup) {
   EXPECT_NEAR(f.fpf_loaded, 0.6 * af_true(12, 50), 0.003);
   EXPECT_NEAR(f.aerosol_fraction + f.rpf_loaded + f.dpf_loaded, 1, 1e-12);
   EXPECT_EQ(out.result["consistency"]["method"], "project");
-  EXPECT_LT(out.result["consistency"]["max_sum_deviation"].get<double>(), 0.01);
+  // Same linear model, data summing to 1 point by point: the independent fits sum to 1 as well.
+  EXPECT_LT(out.result["consistency"]["max_sum_deviation"].get<double>(), 1e-10);
 }
 
 TEST(SurfaceStage, ThresholdIsExtrapolatedWhenEvenTheSlowestImpactReleases) {
