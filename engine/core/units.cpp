@@ -241,7 +241,15 @@ class UnitParser {
 };
 
 std::optional<Unit> parse_unit(std::string_view text, std::string* error) {
-  return UnitParser(text).parse(error);
+  // Workflows repeat the same few unit texts many times: cache the successful parses (per thread).
+  thread_local std::map<std::string, Unit, std::less<>> cache;
+  if (auto it = cache.find(text); it != cache.end()) return it->second;
+  auto u = UnitParser(text).parse(error);
+  if (u) {
+    if (cache.size() > 4096) cache.clear();
+    cache.emplace(std::string(text), *u);
+  }
+  return u;
 }
 
 std::string dim_name(const Dim& d) {
@@ -360,10 +368,11 @@ double quantity(const Json& value, const std::string& si_unit) {
 double canonical_double(double v) {
   if (!std::isfinite(v)) return v;
   if (v == 0) return 0.0;  // also turns -0 into 0
+  // 15 significant digits: the value printed as "%.14e" (exactly rounded) and read back
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.14e", v);  // 15 significant digits
+  auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific, 14);
   double r = 0;
-  std::from_chars(buf, buf + std::char_traits<char>::length(buf), r);
+  std::from_chars(buf, res.ptr, r);
   return r;
 }
 

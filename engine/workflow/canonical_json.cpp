@@ -1,5 +1,6 @@
 #include "engine/workflow/canonical_json.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -47,9 +48,9 @@ void append_canonical(const Json& j, std::string& out) {
     case Json::value_t::number_float: {
       const double v = canonical_double(j.get<double>());
       if (!std::isfinite(v)) throw std::invalid_argument("non-finite number in a canonical document");
-      char buf[40];
-      std::snprintf(buf, sizeof buf, "%.15g", v);
-      out += buf;
+      char buf[40];  // "%.15g" (to_chars with general format and precision 15 is specified as printf's %.15g)
+      auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 15);
+      out.append(buf, res.ptr);
       break;
     }
     case Json::value_t::string:

@@ -59,6 +59,7 @@ class Expander {
     std::vector<char> skip(pw_.decls.size(), 0);
     std::unordered_map<std::string, std::size_t> by_name;
     for (std::size_t i = 0; i < pw_.decls.size(); ++i) by_name[pw_.decls[i].name] = i;
+    reserve(by_name);
     for (std::size_t i : pw_.order) {
       TaskDecl& d = pw_.decls[i];
       bool broken = !d.ok || !d.spec;
@@ -91,6 +92,25 @@ class Expander {
       prereq_cache_;  // stage + canonical derived params -> task index
   std::unordered_map<std::string, std::unique_ptr<Schema>> prereq_schemas_;
   std::unordered_set<std::size_t> seen_;  // tasks of the declaration being expanded
+
+  // Reserve the task table from an estimate, so that it is not reallocated (and held twice) while it grows.
+  void reserve(const std::unordered_map<std::string, std::size_t>& by_name) {
+    std::vector<double> est(pw_.decls.size(), 0);
+    double total = 0;
+    for (std::size_t i : pw_.order) {
+      const TaskDecl& d = pw_.decls[i];
+      double n = static_cast<double>(std::max<std::size_t>(1, d.sweep.points.size()));
+      if (!d.needs.empty() && d.group_by.empty()) {
+        auto it = by_name.find(d.needs[0]);
+        if (it != by_name.end()) n *= std::max(1.0, est[it->second]);
+      }
+      est[i] = n;
+      total += d.spec && d.spec->prerequisite ? n * 1.05 : n;
+    }
+    const auto want = static_cast<std::size_t>(std::min(total + 16, 2e7));
+    wf_.tasks.reserve(want);
+    wf_.index.reserve(want);
+  }
 
   struct Upstream {
     std::vector<std::string> keys, names;
@@ -299,7 +319,7 @@ class Expander {
   void fan_in(const TaskDecl& d, std::size_t di, const std::vector<std::size_t>& ups) {
     struct Group {
       Json values = Json::object();
-      std::vector<std::pair<std::string, std::string>> members;  // (key, need name)
+      std::vector<std::pair<std::size_t, std::size_t>> members;  // (task index, index into needs)
     };
     std::unordered_map<std::string, std::size_t> index;
     std::vector<Group> groups;
@@ -319,7 +339,7 @@ class Expander {
         }
         auto [it, fresh] = index.emplace(vk, groups.size());
         if (fresh) groups.push_back({std::move(values), {}});
-        groups[it->second].members.emplace_back(wf_.tasks[u].key, d.needs[k]);
+        groups[it->second].members.emplace_back(u, k);
       }
     if (missing_count) {
       std::string msg = groups.empty()
@@ -331,12 +351,18 @@ class Expander {
       return;
     }
     for (auto& g : groups) {
-      std::sort(g.members.begin(), g.members.end());  // the group is a set: its key does not depend on order
+      // the group is a set: sorted by key, its key does not depend on the order of the file or the sweep
+      std::sort(g.members.begin(), g.members.end(), [&](const auto& a, const auto& b) {
+        return wf_.tasks[a.first].key < wf_.tasks[b.first].key;
+      });
       Upstream up;
-      for (const auto& [key, name] : g.members) {
-        up.keys.push_back(key);
-        up.names.push_back(name);
+      up.keys.reserve(g.members.size());
+      up.names.reserve(g.members.size());
+      for (const auto& [u, k] : g.members) {
+        up.keys.push_back(wf_.tasks[u].key);
+        up.names.push_back(d.needs[k]);
       }
+      std::vector<std::pair<std::size_t, std::size_t>>().swap(g.members);
       up.labels = g.values;
       add_for_points(d, di, up, d.min_inputs);
       if (problems_.full()) return;

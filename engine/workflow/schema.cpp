@@ -30,6 +30,24 @@ Schema::Schema(const StageSpec& spec) : spec_(&spec) {
       group = group.empty() ? segs[s] : group + "." + segs[s];
     }
   }
+  for (const auto& p : spec.params) {
+    Problems local;
+    defaults_.push_back(default_value(p, local));
+    if (!local.empty())
+      throw std::logic_error("stage '" + spec.name + "': invalid default of '" + p.path +
+                             "': " + local.take().front().message);
+  }
+}
+
+NodeP Schema::preset(const std::string& block, const std::string& name) const {
+  const std::string k = block + '\n' + name;
+  if (auto it = presets_.find(k); it != presets_.end()) return it->second;
+  const Json& p = spec_->presets;
+  NodeP n;
+  if (p.is_object() && p.contains(block) && p[block].is_object() && p[block].contains(name))
+    n = from_json(p[block][name], nullptr, 0, 0, "");
+  presets_.emplace(k, n);
+  return n;
 }
 
 int Schema::find(const std::string& path) const {
@@ -342,12 +360,7 @@ class Canonicalizer {
                       "missing required parameter '" + p.path + "' (" + type_text(p) + ")", true);
         continue;
       }
-      Problems local;
-      Json d = default_value(p, local);
-      if (!local.empty())
-        throw std::logic_error("stage '" + spec.name + "': invalid default of '" + p.path +
-                               "': " + local.take().front().message);
-      set_json(out, p.path, std::move(d));
+      set_json(out, p.path, schema_.default_of(static_cast<int>(i)));
     }
     if (problems_.total() > before) return out;  // hooks see complete, valid parameters only
     if (spec.normalize) {
@@ -489,8 +502,7 @@ class Canonicalizer {
     NodeP found;
     if (block && block->is_map())
       if (const Entry* e = block->find(*name)) found = e->value;
-    if (!found && presets.is_object() && presets.contains(preset_key) && presets[preset_key].contains(*name))
-      found = from_json(presets[preset_key][*name], value.file, value.line, value.column, "");
+    if (!found) found = schema_.preset(preset_key, *name);
     if (!found) {
       std::vector<std::string> names;
       if (block && block->is_map())

@@ -32,12 +32,19 @@ class Schema {
   bool settable(const std::string& path) const;
   // "did you mean" text for an unknown path ("" if nothing is close).
   std::string hint(const std::string& path) const;
+  // The canonical default of parameter i (null if required); converted once.
+  const Json& default_of(int i) const { return defaults_[static_cast<std::size_t>(i)]; }
+  // A stage preset as a tree, built once ("materials" or "sets", name); null if the stage has none of that
+  // name.
+  NodeP preset(const std::string& block, const std::string& name) const;
 
  private:
   const StageSpec* spec_;
   std::unordered_map<std::string, int> index_;
   std::unordered_map<std::string, std::vector<std::string>> children_;
   std::vector<std::string> paths_;
+  std::vector<Json> defaults_;
+  mutable std::unordered_map<std::string, NodeP> presets_;
 };
 
 // The named parameter sets of a workflow: its `materials:` and `sets:` blocks (mappings of name -> mapping),
