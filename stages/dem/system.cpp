@@ -209,6 +209,16 @@ void System::guard() const {
   }
   if (through_wall_ >= 0) {
     const auto i = static_cast<std::size_t>(through_wall_);
+    for (int l : large_) {
+      const auto L = static_cast<std::size_t>(l);
+      if (L != i && (P.x[i] - P.x[L]).norm() < P.radius[i] + P.radius[L])
+        throw StageError("guard: particle " + std::to_string(i) + " (radius " + fmt(P.radius[i]) +
+                         " m) is pinched between body " + std::to_string(l) + " (radius " + fmt(P.radius[L]) +
+                         " m) and wall '" + walls_[static_cast<std::size_t>(through_wall_id_)].name + "' at t = " +
+                         fmt(time_) + " s: the large body sinks deeper into the wall than the small one is thick, "
+                         "so its centre was pushed behind the wall; use a stiffer (physical) modulus or a lower "
+                         "impact velocity");
+    }
     throw StageError("guard: particle " + std::to_string(i) + " (radius " + fmt(P.radius[i]) +
                      " m) passed through wall '" + walls_[static_cast<std::size_t>(through_wall_id_)].name +
                      "' at t = " + fmt(time_) +

@@ -10,6 +10,7 @@ namespace dpiflow::dem {
 struct ContactHistory {
   Vec3 xi = Vec3::Zero();   // tangential spring displacement (Mindlin), m
   double a = 0;             // JKR contact radius of the last step (0 = not in JKR contact), m
+  double jkr_sf = 0;        // JKR: s_f = (R* c / 4)^(1/3) of this contact, computed when it forms
   double t_start = -1;      // log only: time the contact started (-1 = not in contact)
   double peak_overlap = 0;  // log only
   double peak_force = 0;    // log only: peak normal force, N

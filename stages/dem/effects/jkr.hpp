@@ -71,10 +71,12 @@ inline void jkr(ContactState& c, ContactHistory& h) {
   }
   if (h.a <= 0 && c.delta < 0) return;  // not in contact; contact forms at delta >= 0
   const double rc = r * c.p->jkr_c;
-  const double s_f = std::cbrt(rc * 0.25);
+  if (h.a <= 0 || h.jkr_sf <= 0) h.jkr_sf = std::cbrt(rc * 0.25);  // constant for the contact: cached
+  const double s_f = h.jkr_sf;
   const double delta_f = -0.75 * c.p->jkr_c * s_f;
   if (c.delta < delta_f) {
     h.a = 0;
+    h.jkr_sf = 0;
     return;
   }
   c.touching = true;

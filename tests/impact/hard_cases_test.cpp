@@ -1,0 +1,91 @@
+// Hard cases on the smallest scenes, each with a time cap: finite, conserved, classified - or a clear
+// diagnostic.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "stages/impact/impact_model.hpp"
+#include "stages/impact/impact_params.hpp"
+#include "tests/impact/impact_helpers.hpp"
+
+namespace dpiflow::impact {
+namespace {
+using testing::small_impact;
+
+void expect_consistent(const ImpactOutcome& o) {
+  EXPECT_TRUE(std::isfinite(o.af) && std::isfinite(o.rpf) && std::isfinite(o.dpf) &&
+              std::isfinite(o.fpf_loaded));
+  EXPECT_NEAR(o.af + o.rpf + o.dpf, 1.0, 1e-12);
+  EXPECT_LE(o.fpf_loaded, o.af + 1e-12);
+  for (const auto& p : o.series) EXPECT_NEAR(p.rpf + p.dpf + p.af, 1.0, 1e-12);
+}
+
+ImpactOutcome run(const Json& p) {
+  const ImpactConfig c = impact_config(p);
+  return run_impact(c, coat(c.coating));
+}
+
+TEST(HardCases, GrazingFiveDegrees) {
+  const auto o = run(small_impact(2, 5, 0));
+  expect_consistent(o);
+  EXPECT_GT(o.first_contact, 0);
+}
+
+TEST(HardCases, HeadOnNinetyDegrees) {
+  const auto o = run(small_impact(2, 90, 1));
+  expect_consistent(o);
+  EXPECT_EQ(o.end_reason, "stable");
+}
+
+TEST(HardCases, ZeroHamakerConstant) {
+  Json p = small_impact(2, 45, 2);
+  for (const char* g : {"carrier", "drug", "wall"}) p[g]["hamaker"] = 0.0;
+  // without adhesion nothing holds the coating: the coated state is built with a nominal pull, then released
+  const auto o = run(p);
+  expect_consistent(o);
+}
+
+TEST(HardCases, PhysicalModulusWithDerivedStep) {
+  Json p = small_impact(2, 45, 3);
+  p["stiffness"] = "physical";
+  p["end_window"] = 3e-6;
+  p["max_time"] = 30e-6;
+  const auto o = run(p);
+  expect_consistent(o);
+  // the derived step resolves the stiffest pair: 0.1 of the drug's Rayleigh time (3.60 ns at 3.45 GPa)
+  EXPECT_NEAR(o.dt, 0.36e-9, 0.01e-9);
+}
+
+// The reduced modulus at 15 m/s: the 20 um carrier sinks ~1.7 um into the wall, more than a drug under it can
+// take. The run must stop with a diagnostic naming the pinch, never return a drug behind the wall.
+TEST(HardCases, ReducedModulusPinchedDrugStopsWithDiagnostic) {
+  try {
+    const auto o = run(small_impact(15, 45, 0));
+    FAIL() << "expected the pinch diagnostic, got af = " << o.af;
+  } catch (const StageError& e) {
+    EXPECT_NE(std::string(e.what()).find("pinched between body 0"), std::string::npos) << e.what();
+  }
+}
+
+TEST(HardCases, CreatedOverlappingGivesDiagnostic) {
+  // a coated state whose drugs sit 0.8 r inside the carrier
+  const ImpactConfig c = impact_config(small_impact(2, 45, 0));
+  CoatedState st = coat(c.coating);
+  for (auto& x : st.drugs) x *= (st.carrier_radius + 0.2 * st.drug_radius) / x.norm();
+  try {
+    run_impact(c, st);
+    FAIL();
+  } catch (const StageError& e) {
+    EXPECT_NE(std::string(e.what()).find("created overlapping"), std::string::npos) << e.what();
+  }
+}
+
+TEST(HardCases, JkrImpactStaysFinite) {
+  Json p = small_impact(2, 45, 1);
+  p["effects"] = {"jkr", "damping", "mindlin", "rolling", "drag", "gravity"};
+  const auto o = run(p);
+  expect_consistent(o);
+}
+
+}  // namespace
+}  // namespace dpiflow::impact
