@@ -1,6 +1,7 @@
 // Parse, validate, expand and hash a large workflow (a grid of impact-like tasks with a prerequisite and a
 // fan-in). Usage: bench_workflow_expand [TASKS=100000] [REPEATS=5]. Prints the median wall time, tasks/s and
 // the peak RSS. Figures and the exact command: bench/README-workflow.md.
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -92,6 +93,10 @@ double cpu_seconds() {
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
+double heap_mb() {
+  return static_cast<double>(mallinfo2().uordblks) / 1048576.0;
+}
+
 double peak_rss_mb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -138,5 +143,17 @@ int main(int argc, char** argv) {
   std::printf("CPU time (user+sys): median %.3f s = %.0f tasks/s per core\n", cmed,
               static_cast<double>(n) / cmed);
   std::printf("peak RSS %.1f MB\n", peak_rss_mb());
+  // what the finished Workflow holds, per task (live heap, glibc mallinfo2)
+  const double h0 = heap_mb();
+  Workflow wf = parse_workflow(yaml, "bench.yaml", reg);
+  const double h1 = heap_mb();
+  for (auto& t : wf.tasks) t.params = Json();
+  const double h2 = heap_mb();
+  for (auto& t : wf.tasks) t.labels = Json();
+  const double h3 = heap_mb();
+  const double per = 1048576.0 / static_cast<double>(wf.tasks.size());
+  std::printf(
+      "live heap of the Workflow: %.1f MB = %.0f B/task (params %.0f B, labels %.0f B, rest %.0f B)\n",
+      h1 - h0, (h1 - h0) * per, (h1 - h2) * per, (h2 - h3) * per, (h3 - h0) * per);
   return 0;
 }
