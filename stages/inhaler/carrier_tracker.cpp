@@ -466,8 +466,10 @@ void CarrierTracker::advance(int id, double t0, double t1) {
     }
     c.x = x1;
     c.v = v1;
-    const double tw = cfg_.density * c.d * c.d / (60.0 * flow_.mu_f);
-    c.w = 0.5 * wf + (c.w - 0.5 * wf) * std::exp(-dt / tw);
+    if (cfg_.drag) {  // rotational drag (Stokes): the spin relaxes to half the fluid vorticity
+      const double tw = cfg_.density * c.d * c.d / (60.0 * flow_.mu_f);
+      c.w = 0.5 * wf + (c.w - 0.5 * wf) * std::exp(-dt / tw);
+    }
     c.eddy.time_left -= dt;
     t += dt;
     ++log_.counters.free_steps;

@@ -55,6 +55,12 @@ class CarrierTracker {
   const std::vector<CarrierState>& carriers() const { return c_; }
   const dem::Aerolizer& device() const { return dev_; }
   double time() const { return t_; }
+  // Make a waiting carrier active at its current position (tests drive advance() themselves).
+  void activate(int id) {
+    c_[id].status = 1;
+    c_[id].x_sync = c_[id].x;
+  }
+  CarrierState& carrier(int id) { return c_[id]; }
   // Advance one carrier alone to t1 (walls only; used by run() and by tests).
   void advance(int id, double t0, double t1);
 

@@ -48,7 +48,7 @@ struct InhalerConfig {
   double rolling_friction = 0.002;   // carrier-wall rolling resistance (enduring contacts)
   double carrier_restitution = 0.5;  // carrier-carrier
   double carrier_friction = 0.3;
-  double v_min = 0.25;  // m/s: slower approaches are enduring contacts, not impacts
+  double v_min = 0.5;  // m/s: slower approaches are enduring contacts, not impacts
   bool carrier_carrier = true;
   double youngs_modulus = 3.2e9;  // carrier (soft model)
   double poisson = 0.3;

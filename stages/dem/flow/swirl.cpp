@@ -28,8 +28,8 @@ std::string SwirlParams::validate() const {
   auto pos = [](double v) { return std::isfinite(v) && v > 0; };
   if (!pos(core_radius) || !pos(peak_ratio) || !pos(wall_layer) || !pos(top_layer) || !pos(jet_decay) ||
       !pos(jet_rise) || !pos(jet_width) || !pos(barrel_swirl_decay) || !pos(barrel_relax_length) ||
-      !pos(barrel_profile_exponent) || !pos(mixing_length_chamber) || !pos(mixing_length_barrel) ||
-      !pos(wall_flow_exponent) || !pos(top_flow_exponent))
+      !pos(barrel_profile_exponent) || !pos(mixing_length_chamber) || !pos(turbulence_wall_layer) ||
+      !pos(mixing_length_barrel) || !pos(wall_flow_exponent) || !pos(top_flow_exponent))
     return "flow: lengths, angles, exponents and the peak ratio must be positive";
   if (!std::isfinite(jet_amplitude) || jet_amplitude < 0) return "flow.jet_amplitude must be >= 0";
   if (!std::isfinite(wall_through_flow)) return "flow.wall_through_flow must be finite";
@@ -62,11 +62,8 @@ SwirlFlow::SwirlFlow(const AerolizerParams& g, const SwirlParams& s, double V, d
   for (int i = 0; i <= 2000; ++i) mx = std::max(mx, jet_shape(2 * kPi * i / 2000.0, nullptr));
   jet_norm_ = mx > 0 ? 1.0 / mx : 1.0;
   jet_g_.resize(kJetTable + 1);
-  jet_dg_.resize(kJetTable + 1);
   for (int i = 0; i <= kJetTable; ++i) {
-    double dg;
-    jet_g_[i] = jet_shape(2 * kPi * i / kJetTable, &dg);
-    jet_dg_[i] = dg;
+    jet_g_[i] = jet_shape(2 * kPi * i / kJetTable, nullptr);
   }
   voidage_ = grid_.voidage();
   const double Ub = Q_ / (kPi * g.barrel_radius * g.barrel_radius);
@@ -108,12 +105,8 @@ void SwirlFlow::jet(double theta, double rho, double z, double& ut, double& ur) 
     double d = theta - (i == 0 ? 0.0 : kPi);
     if (d < 0) d += 2 * kPi;
     if (d < 0) d += 2 * kPi;
-    // tabulated angular shape (linear interpolation; the table has 4096 intervals over 2 pi)
-    const double f = std::min(d * (kJetTable / (2 * kPi)), kJetTable - 1e-9);
-    const int j = static_cast<int>(f);
-    const double w = f - j;
-    const double G = jet_g_[j] + w * (jet_g_[j + 1] - jet_g_[j]);
-    const double dG = jet_dg_[j] + w * (jet_dg_[j + 1] - jet_dg_[j]);
+    double dG;
+    const double G = jet_shape(d, &dG);  // exact, so that u_r and u_theta stay divergence-free
     ut += V_ * s_.jet_amplitude * G * H * dF;
     ur += V_ * s_.jet_amplitude * s_.jet_width / std::max(rho, 1e-12) * dG * F * H;
   }
@@ -153,8 +146,9 @@ FlowSample SwirlFlow::at(const Eigen::Vector3d& x, double t) const {
       uz += A_ * V_ * (Hc / Rc) * (2 - (m + 2) * xm) * b;
       ur += -A_ * V_ * xr * (1 - xm) * db;
     }
-    out.k = k_chamber_;
-    out.epsilon = eps_chamber_;
+    const double wk = std::tanh(std::min({Rc - rho, z, Hc - z}) / s_.turbulence_wall_layer);
+    out.k = k_chamber_ * wk * wk;
+    out.epsilon = eps_chamber_ * wk * wk * wk;
     WallContact wc;
     if (std::abs(z - g_.capsule_height) < 0.5 * g_.capsule_diameter && capsule_.nearest(x, 0, 0, t, wc) &&
         wc.gap < 0) {
@@ -185,8 +179,9 @@ FlowSample SwirlFlow::at(const Eigen::Vector3d& x, double t) const {
     ur = rho > 1e-12 ? Q_ / (2 * kPi * rho * L) * (Sa - Sp) * e : 0.0;
     ut = s_.grid_residual_swirl * vortex_u_theta(rho) * std::exp(-dz / s_.barrel_swirl_decay) *
          std::tanh((Rb - rho) / s_.wall_layer);
-    out.k = k_barrel_;
-    out.epsilon = eps_barrel_;
+    const double wk = std::tanh((Rb - rho) / s_.turbulence_wall_layer);
+    out.k = k_barrel_ * wk * wk;
+    out.epsilon = eps_barrel_ * wk * wk * wk;
   } else {
     out.fluid = false;
     return out;

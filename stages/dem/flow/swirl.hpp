@@ -17,7 +17,8 @@
 //  - barrel: an annular jet relaxing to a plug profile over `barrel_relax_length` (mean Q/A_b,
 //  divergence-free),
 //    residual swirl decaying over `barrel_swirl_decay`;
-//  - turbulence: k = 1.5 (I V_ref)^2 per region, epsilon = C_mu^0.75 k^1.5 / l.
+//  - turbulence: k = 1.5 (I V_ref)^2 per region, epsilon = C_mu^0.75 k^1.5 / l, both damped towards the walls
+//    (k * W^2, epsilon * W^3, W = tanh(wall distance / turbulence_wall_layer)).
 #pragma once
 #include <string>
 #include <vector>
@@ -36,7 +37,7 @@ struct SwirlParams {
   double jet_decay = 1.0;               // rad, e-folding angle of the jet downstream of the slot [E]
   double jet_rise = 0.1;                // rad, angle over which the jet builds up at the slot edge [E]
   double jet_width = 1.0e-3;            // radial width scale of the jet at the side wall [E]
-  double wall_through_flow = 0.2;       // peak up-flow at the side wall / V (closed circulation) [calibrated]
+  double wall_through_flow = 0.4;       // peak up-flow at the side wall / V (closed circulation) [calibrated]
   double wall_flow_exponent = 8;        // m: wall-layer sharpness of the circulation (thickness ~ Rc/m)
   double top_flow_exponent = 8;         // n: thickness of the inflow layer under the top ~ Hc/n
   double grid_residual_swirl = 0.05;    // swirl after the grid / swirl before it (standard grid) [E]
@@ -45,6 +46,7 @@ struct SwirlParams {
   double barrel_profile_exponent = 12;  // N in the plug profile 1 - x^N and the jet x^2 (1 - x^N)
   double turbulence_intensity_chamber = 0.27;  // u'/V in the chamber [OF SST; RSM 2-3x lower]
   double turbulence_intensity_barrel = 0.14;   // u'/U in the barrel [OF]
+  double turbulence_wall_layer = 0.5e-3;       // k -> 0 at walls: k * tanh(d_wall / this)^2 [E]
   double mixing_length_chamber = 1.26e-3;      // 0.07 x chamber diameter [E]
   double mixing_length_barrel = 0.63e-3;       // 0.07 x bore diameter [E]
   std::string validate() const;
@@ -75,7 +77,7 @@ class SwirlFlow : public FlowField {
   double jet_norm_;  // 1 / max of the angular jet shape
   double jet_c_;     // normalisation of the radial jet shape
   static constexpr int kJetTable = 4096;
-  std::vector<double> jet_g_, jet_dg_;  // tabulated angular jet shape and its derivative
+  std::vector<double> jet_g_;  // tabulated angular jet shape (linear between nodes)
   double b_max_;
   double voidage_;
   PerforatedPlate grid_;
