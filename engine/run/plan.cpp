@@ -1,0 +1,249 @@
+#include "engine/run/plan.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+#include <unordered_map>
+
+#include "engine/run/progress.hpp"
+
+namespace dpiflow::run {
+namespace {
+
+void flatten(const Json& j, const std::string& prefix,
+             std::vector<std::pair<std::string, std::string>>& out) {
+  if (j.is_object() && !j.empty()) {
+    for (const auto& [k, v] : j.items()) flatten(v, prefix.empty() ? k : prefix + "." + k, out);
+  } else if (j.is_array() && !j.empty()) {
+    for (std::size_t i = 0; i < j.size(); ++i) flatten(j[i], prefix + "[" + std::to_string(i) + "]", out);
+  } else {
+    out.emplace_back(prefix, j.dump());
+  }
+}
+
+using Flat = std::vector<std::pair<std::string, std::string>>;  // sorted by path
+
+Flat flat(const Json& j) {
+  Flat f;
+  flatten(j, "", f);
+  std::sort(f.begin(), f.end());
+  return f;
+}
+
+// Paths that differ between two flattened documents (sorted merge); stops counting past `limit`.
+std::vector<std::string> diff(const Flat& a, const Flat& b, std::size_t limit = SIZE_MAX) {
+  std::vector<std::string> out;
+  std::size_t i = 0, k = 0;
+  while ((i < a.size() || k < b.size()) && out.size() <= limit) {
+    if (k == b.size() || (i < a.size() && a[i].first < b[k].first)) {
+      out.push_back(a[i++].first);
+    } else if (i == a.size() || b[k].first < a[i].first) {
+      out.push_back(b[k++].first);
+    } else {
+      if (a[i].second != b[k].second) out.push_back(a[i].first);
+      ++i;
+      ++k;
+    }
+  }
+  return out;
+}
+
+std::string value_at(const Flat& f, const std::string& path) {
+  auto it = std::lower_bound(f.begin(), f.end(), std::make_pair(path, std::string()));
+  if (it == f.end() || it->first != path) return "(absent)";
+  return it->second;
+}
+
+struct StageCache {
+  bool loaded = false;
+  std::vector<store::StoredResult> tasks;
+  std::vector<Flat> flats;
+};
+
+}  // namespace
+
+std::vector<std::string> differing_paths(const Json& a, const Json& b) {
+  return diff(flat(a), flat(b));
+}
+
+Plan make_plan(const Workflow& wf, PlanSource& src, const PlanOptions& opt) {
+  Plan plan;
+  const std::size_t n = wf.tasks.size();
+  std::vector<std::string> keys;
+  keys.reserve(n);
+  for (const auto& t : wf.tasks) keys.push_back(t.key);
+  const auto done = src.done_keys(keys);
+
+  std::unordered_map<std::string, std::size_t> name_idx;
+  auto name_of = [&](const TaskSpec& t) -> PlanName& {
+    auto it = name_idx.find(t.name);
+    if (it == name_idx.end()) {
+      it = name_idx.emplace(t.name, plan.names.size()).first;
+      PlanName pn;
+      pn.name = t.name;
+      pn.stage = t.stage;
+      plan.names.push_back(std::move(pn));
+    }
+    return plan.names[it->second];
+  };
+  // Keep the workflow's order of names: create them in file order first (their stage from the first task).
+  for (const auto& nm : wf.task_names)
+    for (const auto& t : wf.tasks)
+      if (t.name == nm) {
+        name_of(t);
+        break;
+      }
+
+  // Which tasks run: not cached, or forced by --rerun (and everything downstream of a forced task).
+  std::vector<char> runs(n, 0), forced(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& t = wf.tasks[i];
+    bool f = opt.rerun.count(t.stage) || opt.rerun.count(t.name);
+    for (const auto& u : t.upstream) {
+      auto it = wf.index.find(u);
+      if (it != wf.index.end() && forced[it->second]) f = true;
+    }
+    forced[i] = f;
+    runs[i] = f || !done.count(t.key);
+  }
+
+  std::unordered_map<std::string, StageCache> cache;
+  std::unordered_map<std::string, std::size_t> examined;  // per name
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& t = wf.tasks[i];
+    PlanName& pn = name_of(t);
+    ++pn.total;
+    PlanTask pt;
+    pt.key = t.key;
+    if (!runs[i]) {
+      pt.cached = true;
+      ++pn.cached;
+      if (opt.verbose) pn.tasks.push_back(pt);
+      continue;
+    }
+    ++pn.to_run;
+    std::string shortr;
+    if (forced[i]) {
+      shortr = opt.rerun.count(t.stage) || opt.rerun.count(t.name) ? "forced by --rerun"
+                                                                   : "an upstream task is rerun (--rerun)";
+      pt.reason = shortr;
+    } else {
+      auto& sc = cache[t.stage];
+      if (!sc.loaded) {
+        sc.tasks = src.tasks_of_stage(t.stage);
+        for (const auto& s : sc.tasks) sc.flats.push_back(flat(s.params));
+        sc.loaded = true;
+      }
+      if (sc.tasks.empty()) {
+        shortr = pt.reason = "no cached task of this stage";
+      } else if (!opt.verbose && ++examined[t.name] * sc.tasks.size() > opt.max_comparisons) {
+        shortr = pt.reason = "not examined (many tasks: use --verbose)";
+      } else {
+        const Flat mine = flat(t.params);
+        std::size_t best = SIZE_MAX, best_d = SIZE_MAX;
+        std::vector<std::string> best_paths;
+        for (std::size_t s = 0; s < sc.tasks.size(); ++s) {
+          auto paths = diff(mine, sc.flats[s], best_d);
+          std::size_t dist = paths.size() + (sc.tasks[s].version != t.version ? 1 : 0);
+          if (dist < best_d) {
+            best_d = dist;
+            best = s;
+            best_paths = std::move(paths);
+            if (dist == 0) break;
+          }
+        }
+        const auto& nb = sc.tasks[best];
+        std::ostringstream why;
+        std::ostringstream sh;
+        if (nb.version != t.version) {
+          why << "version " << nb.version << " -> " << t.version;
+          sh << "stage version differs";
+        }
+        if (!best_paths.empty()) {
+          if (!why.str().empty()) {
+            why << "; ";
+            sh << "; ";
+          }
+          why << "parameters differ in";
+          sh << "parameters differ in";
+          for (std::size_t p = 0; p < best_paths.size(); ++p) {
+            const auto& path = best_paths[p];
+            why << (p ? ", " : " ") << path << " (" << value_at(sc.flats[best], path) << " -> "
+                << value_at(mine, path) << ")";
+            if (p < 4) sh << (p ? ", " : " ") << path;
+          }
+          if (best_paths.size() > 4) sh << ", ...";
+        }
+        if (nb.version == t.version && best_paths.empty()) {
+          std::string ups;
+          for (std::size_t u = 0; u < t.upstream.size(); ++u) {
+            auto it = wf.index.find(t.upstream[u]);
+            if (it != wf.index.end() && runs[it->second]) {
+              const std::string& un = u < t.upstream_names.size() ? t.upstream_names[u] : t.upstream[u];
+              if (ups.find(un) == std::string::npos) ups += (ups.empty() ? "" : ", ") + un;
+            }
+          }
+          why << "same parameters and version, different upstream keys"
+              << (ups.empty() ? "" : " (upstream to run: " + ups + ")");
+          sh << "upstream differs" << (ups.empty() ? "" : " (" + ups + ")");
+        }
+        pt.reason = why.str() + " vs cached " + nb.key.substr(0, 12);
+        shortr = sh.str();
+      }
+    }
+    ++pn.reasons[shortr];
+    if (opt.verbose) pn.tasks.push_back(std::move(pt));
+  }
+
+  for (auto& pn : plan.names) {
+    plan.total += pn.total;
+    plan.cached += pn.cached;
+    plan.to_run += pn.to_run;
+    if (pn.to_run) {
+      pn.median_wall_s = src.median_wall_s(pn.stage);
+      if (pn.median_wall_s) {
+        pn.estimate_s = *pn.median_wall_s * double(pn.to_run) / double(std::max<std::size_t>(1, opt.jobs));
+        plan.estimate_s += pn.estimate_s;
+      } else {
+        plan.estimate_complete = false;
+      }
+    }
+  }
+  return plan;
+}
+
+std::string Plan::format(bool verbose) const {
+  std::ostringstream o;
+  std::size_t w = 4;
+  for (const auto& n : names) w = std::max(w, n.name.size());
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "  %-*s %7s %7s %7s  %s\n", int(w), "task", "total", "cached", "to run",
+                "estimate");
+  o << buf;
+  for (const auto& n : names) {
+    std::string est = "-";
+    if (n.to_run) {
+      if (n.median_wall_s) {
+        std::snprintf(buf, sizeof buf, "%s (median %s x %zu / j)", format_duration(n.estimate_s).c_str(),
+                      format_duration(*n.median_wall_s).c_str(), n.to_run);
+        est = buf;
+      } else {
+        est = "unknown (no earlier attempt of stage " + n.stage + ")";
+      }
+    }
+    std::snprintf(buf, sizeof buf, "  %-*s %7zu %7zu %7zu  %s\n", int(w), n.name.c_str(), n.total, n.cached,
+                  n.to_run, est.c_str());
+    o << buf;
+    for (const auto& [r, c] : n.reasons) o << "      " << c << " to run: " << r << "\n";
+    if (verbose)
+      for (const auto& t : n.tasks)
+        o << "      " << t.key.substr(0, 12) << "  " << (t.cached ? "cached" : "run: " + t.reason) << "\n";
+  }
+  std::snprintf(buf, sizeof buf, "  %-*s %7zu %7zu %7zu  %s%s\n", int(w), "all", total, cached, to_run,
+                to_run ? format_duration(estimate_s).c_str() : "-",
+                to_run && !estimate_complete ? " + stages without earlier attempts" : "");
+  o << buf;
+  return o.str();
+}
+
+}  // namespace dpiflow::run
