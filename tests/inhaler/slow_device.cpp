@@ -73,4 +73,7 @@ TEST(InhalerDevice, InletVelocitySweep30And50) {
               b["impact_velocity_m_s"]["sd"].get<double>(), mean(b["impacts_per_carrier"]));
   EXPECT_EQ(a["lost"].get<int>(), 0);
   EXPECT_EQ(b["lost"].get<int>(), 0);
+  // reproduced: the mean impact velocity rises and its distribution widens (not reproduced: fewer impacts)
+  EXPECT_GT(mean(b["impact_velocity_m_s"]), mean(a["impact_velocity_m_s"]));
+  EXPECT_GT(b["impact_velocity_m_s"]["sd"].get<double>(), a["impact_velocity_m_s"]["sd"].get<double>());
 }
