@@ -1,3 +1,4 @@
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -59,7 +60,9 @@ StageOutput run_command(const StageInput& in, StageContext&) {
   std::string err;
   std::string prog = resolve_program(argv[0], &err);
   if (prog.empty()) throw StageError("command stage: " + err);
-  argv[0] = prog;
+  // The program runs in its work directory: a relative path must be made absolute first (it is relative to
+  // the directory dpiflow was started in, as for version_suffix).
+  argv[0] = std::filesystem::absolute(prog).string();
   ProgramRun r = run_program(argv, in.work_dir, input_document(in).dump());
   if (r.wait_status != 0)
     throw std::runtime_error("command '" + prog + "' failed: " + describe_status(r.wait_status));

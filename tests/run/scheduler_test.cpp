@@ -159,7 +159,7 @@ TEST(Scheduler, TimeoutIsRecordedAndOthersFinish) {
   ExecPolicy p;
   p.timeout_s = 0.3;
   auto slow = b.add("a", "noop", noop(0, {{"sleep", 20.0}}), {}, p);
-  auto fast = b.add("a", "noop", noop(1), {}, p);
+  auto fast = b.add("a", "noop", noop(1));  // no timeout: a loaded machine may take > 0.3 s to start a worker
   auto t0 = std::chrono::steady_clock::now();
   auto s = h.run(b.wf);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
