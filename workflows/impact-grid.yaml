@@ -12,7 +12,6 @@ tasks:
     params:
       carrier: {material: lactose, diameter: 100 um}
       drug: {material: mannitol, diameter: 2 um}
-      wall: {material: wall}
       shear_velocity: 20 m/s
       stiffness: physical
     sweep:

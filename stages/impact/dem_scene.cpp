@@ -404,7 +404,7 @@ StageOutput run_dem_scene(const StageInput& in, StageContext& ctx) {
       r.data.push_back(
           {i, x.x(), x.y(), x.z(), v.x(), v.y(), v.z(), w.x(), w.y(), w.z(), 2 * s.particles.radius[i]});
     }
-    out.tables["dem_particle"] = std::move(r);
+    out.tables["dem_particle_row"] = std::move(r);
   }
   if (contacts) {
     Rows r;
@@ -412,7 +412,7 @@ StageOutput run_dem_scene(const StageInput& in, StageContext& ctx) {
     for (const auto& c : s.contact_log())
       r.data.push_back({c.i, c.j, c.j < 0 ? "wall" : "particle", c.t_start, c.t_end, c.t_end - c.t_start,
                         c.peak_overlap, c.peak_force});
-    out.tables["dem_contact"] = std::move(r);
+    out.tables["dem_contact_row"] = std::move(r);
   }
   return out;
 }

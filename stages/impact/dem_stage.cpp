@@ -14,7 +14,7 @@ StageSpec dem_stage() {
   auto col = [](std::string n, ColumnType t, std::string d) {
     return ColumnSpec{std::move(n), t, std::move(d)};
   };
-  s.tables = {{"dem_particle",
+  s.tables = {{"dem_particle_row",
                {col("id", ColumnType::Integer, "particle index"), col("x_m", ColumnType::Real, ""),
                 col("y_m", ColumnType::Real, ""), col("z_m", ColumnType::Real, ""),
                 col("vx_m_s", ColumnType::Real, ""), col("vy_m_s", ColumnType::Real, ""),
@@ -22,7 +22,7 @@ StageSpec dem_stage() {
                 col("wy_rad_s", ColumnType::Real, ""), col("wz_rad_s", ColumnType::Real, ""),
                 col("diameter_m", ColumnType::Real, "")},
                "final state of every particle"},
-              {"dem_contact",
+              {"dem_contact_row",
                {col("i", ColumnType::Integer, "particle"),
                 col("j", ColumnType::Integer, "partner particle, or -1-wall"),
                 col("partner", ColumnType::Text, "particle | wall"), col("t_start_s", ColumnType::Real, ""),
@@ -30,8 +30,8 @@ StageSpec dem_stage() {
                 col("peak_overlap_m", ColumnType::Real, ""),
                 col("peak_force_n", ColumnType::Real, "peak normal force")},
                "history of every contact"}};
-  s.views = {{"dem_particle", "dem_particle", {}, false, "final particle states of dem scenes"},
-             {"dem_contact", "dem_contact", {}, false, "contact histories of dem scenes"}};
+  s.views = {{"dem_particle", "dem_particle_row", {}, false, "final particle states of dem scenes"},
+             {"dem_contact", "dem_contact_row", {}, false, "contact histories of dem scenes"}};
   s.run = run_dem_scene;
   return s;
 }

@@ -87,7 +87,7 @@ StageOutput run_impact_stage(const StageInput& in, StageContext& ctx) {
   Rows se;
   se.columns = {"t_s", "rpf", "dpf", "af"};
   for (const auto& p : o.series) se.data.push_back({p.t, p.rpf, p.dpf, p.af});
-  out.tables["impact_series"] = std::move(se);
+  out.tables["impact_series_row"] = std::move(se);
   return out;
 }
 
@@ -134,7 +134,7 @@ StageSpec impact_stage() {
         col("fine_dv", ColumnType::Integer, "1 if d_v < fine_size"),
         col("fine_da", ColumnType::Integer, "1 if d_a < fine_size")},
        "airborne fragments at the end of the impact"},
-      {"impact_series",
+      {"impact_series_row",
        {col("t_s", ColumnType::Real, "time since launch"), col("rpf", ColumnType::Real, "residue fraction"),
         col("dpf", ColumnType::Real, "deposited fraction"), col("af", ColumnType::Real, "airborne fraction")},
        "fractions at every sample"},
@@ -142,7 +142,7 @@ StageSpec impact_stage() {
   s.views = {{"impact", "impact_result", impact_view_params(), true,
               "one row per impact with its parameters and cost"},
              {"fragment", "impact_fragment", impact_view_params(), false, "fragments of every impact"},
-             {"impact_series", "impact_series", impact_view_params(), false, "time series of the fractions"}};
+             {"impact_series", "impact_series_row", impact_view_params(), false, "time series of the fractions"}};
   s.prerequisite = Prerequisite{"coating", coating_params_from_impact};
   s.check = [](const Json& p, std::vector<Diagnostic>& problems) {
     const Json* eff = find_param(p, "effects");

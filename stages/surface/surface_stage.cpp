@@ -374,8 +374,8 @@ StageOutput run_surface(const StageInput& in, StageContext& ctx) {
                            " inside the domain; evaluation projects onto the consistent set");
   out.result = result;
   out.tables["surface_fit"] = fit_rows;
-  out.tables["surface_coef"] = coef_rows;
-  out.tables["surface_residual"] = res_rows;
+  out.tables["surface_coef_row"] = coef_rows;
+  out.tables["surface_residual_row"] = res_rows;
   ctx.progress(1.0, "done");
   return out;
 }
@@ -464,14 +464,14 @@ StageSpec surface_stage_spec() {
         {"threshold_velocity_m_s", ColumnType::Real, "impacts slower than this release nothing"},
         {"ceres_summary", ColumnType::Text, "Ceres BriefReport"}},
        "one row per fitted response"},
-      {"surface_coef",
+      {"surface_coef_row",
        {{"response", ColumnType::Text, ""},
         {"name", ColumnType::Text, "coefficient name"},
         {"value", ColumnType::Real, "in the user's units (v in m/s, theta in deg)"},
         {"std_error", ColumnType::Real, "standard error (NULL if n = p)"},
         {"carrier_diameter_um", ColumnType::Real, ""}},
        "fitted coefficients"},
-      {"surface_residual",
+      {"surface_residual_row",
        {{"response", ColumnType::Text, ""},
         {"velocity_m_s", ColumnType::Real, ""},
         {"angle_deg", ColumnType::Real, ""},
@@ -484,8 +484,8 @@ StageSpec surface_stage_spec() {
   };
   s.views = {
       {"surface", "surface_fit", {}, true, "one row per fitted response with its diagnostics"},
-      {"surface_coef", "surface_coef", {}, false, "coefficients with standard errors"},
-      {"surface_residual", "surface_residual", {}, false, "residual per impact point"},
+      {"surface_coef", "surface_coef_row", {}, false, "coefficients with standard errors"},
+      {"surface_residual", "surface_residual_row", {}, false, "residual per impact point"},
   };
   s.run = run_surface;
   return s;

@@ -88,7 +88,7 @@ TEST(Impact, SmallRunIsConsistentAndPure) {
   EXPECT_LE(r1["fpf_loaded"].get<double>(), r1["aerosol_fraction"].get<double>() + 1e-12);
   EXPECT_GT(r1["first_contact_s"].get<double>(), 0);
   // every sample: the three fractions add up to one
-  const Rows& series = o1.tables.at("impact_series");
+  const Rows& series = o1.tables.at("impact_series_row");
   ASSERT_GT(series.data.size(), 5u);
   for (const auto& row : series.data)
     EXPECT_NEAR(row[1].get<double>() + row[2].get<double>() + row[3].get<double>(), 1.0, 1e-12);

@@ -94,8 +94,8 @@ TEST(SurfaceStage, FitsTheFourResponsesOfAGroup) {
   EXPECT_NEAR(out.result["surfaces"]["aerosol_fraction"]["coefficients"]["b"].get<double>(), 0.01, 1e-3);
   // Tables: one fit row per response, 5 coefficients each, one residual per impact and response.
   ASSERT_EQ(out.tables.at("surface_fit").data.size(), 4u);
-  EXPECT_EQ(out.tables.at("surface_coef").data.size(), 20u);
-  EXPECT_EQ(out.tables.at("surface_residual").data.size(), 4u * 96u);
+  EXPECT_EQ(out.tables.at("surface_coef_row").data.size(), 20u);
+  EXPECT_EQ(out.tables.at("surface_residual_row").data.size(), 4u * 96u);
   for (const auto& t : spec.tables) {
     const Rows& rows = out.tables.at(t.name);
     ASSERT_EQ(rows.columns.size(), t.columns.size()) << t.name;
@@ -238,5 +238,5 @@ TEST(SurfaceStage, DeterministicAndOrderIndependent) {
   std::reverse(in.upstream.begin(), in.upstream.end());
   auto b = spec.run(in, ctx());
   EXPECT_EQ(a.result.dump(), b.result.dump());
-  EXPECT_EQ(a.tables.at("surface_coef").data.dump(), b.tables.at("surface_coef").data.dump());
+  EXPECT_EQ(a.tables.at("surface_coef_row").data.dump(), b.tables.at("surface_coef_row").data.dump());
 }
