@@ -6,7 +6,12 @@
 #          dpiflow report quickstart -w workflows/quickstart.yaml --out results/quickstart-report
 campaign: quickstart
 store: ../results/quickstart.sqlite
-description: Small end-to-end campaign (fidelity reduced for speed; see docs/quickstart.md for what it costs).
+description: Small end-to-end campaign (reduced drug count for speed).
+# KNOWN LIMIT (issue 3): above about 2 m/s a drug particle caught between the carrier and the wall is squeezed
+# beyond the guard's overlap limit and the impact stops with a clear "guard: overlap ... with wall" diagnostic
+# (there is no pinch model yet). The quickstart therefore samples 0.5-3 m/s and lets the surface fit use the
+# impacts that finished (min_inputs); inhaler impacts faster than the sampled range are clamped to the domain edge
+# and counted in the dispersion view's n_out_of_domain column.
 tasks:
   impact:
     stage: impact
@@ -16,13 +21,14 @@ tasks:
       shear_velocity: 20 m/s
       drug_fraction_scale: 0.1        # 200 of the 2,000 drug particles: fast, noisier fractions
     sweep:
-      velocity: [1 m/s, 5 m/s, 10 m/s, 20 m/s]
+      velocity: [0.5 m/s, 1 m/s, 2 m/s, 3 m/s]   # see the note above: faster impacts stop on the pinch guard
       angle: [15 deg, 45 deg, 90 deg]
       orientation: [0]
   surface:
     stage: surface
     needs: impact
     group_by: carrier.diameter
+    min_inputs: 6                     # fit with the impacts that finished (see the note above)
   inhaler:
     stage: inhaler
     params:

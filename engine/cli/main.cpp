@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
                "dpiflow"};
   app.set_version_flag("--version", std::string(dpiflow::version()));
   app.require_subcommand(1);
+  app.fallthrough();  // global options (--quiet, --log-level) may also follow the command
   app.add_option("--log-level", ctx.log_level, "trace, debug, info, warn, error or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))
       ->capture_default_str();
