@@ -12,6 +12,7 @@
 #include "engine/core/diagnostic.hpp"
 #include "engine/core/json.hpp"
 #include "engine/core/registry.hpp"
+#include "engine/core/sha256.hpp"  // sha256_hex, used for task keys
 
 namespace dpiflow {
 
@@ -56,8 +57,5 @@ Json canonical_params(const StageSpec& spec, const YAML::Node& params, const std
 // key = sha256(canonical JSON of {stage, version, params, upstream keys}).
 std::string task_key(const std::string& stage, const std::string& version, const Json& params,
                      const std::vector<std::string>& upstream);
-
-// Hex sha256 of bytes (FIPS 180-4; tested against the NIST vectors).
-std::string sha256_hex(const std::string& bytes);
 
 }  // namespace dpiflow

@@ -4,7 +4,7 @@
 
 #include "stages/command/program.hpp"
 #include "stages/command/register.hpp"
-#include "stages/command/sha256.hpp"
+#include "engine/core/sha256.hpp"
 
 namespace dpiflow {
 namespace {

@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "run_test_util.hpp"
-#include "stages/command/sha256.hpp"
+#include "engine/core/sha256.hpp"
 
 namespace dpiflow::testing {
 namespace {
@@ -28,7 +28,7 @@ StageOutput run_cmd(const Json& params, const std::string& work_dir = "") {
 }
 
 TEST(CommandStage, Sha256MatchesNistVectors) {
-  using command_stage::sha256_hex;
+  using dpiflow::sha256_hex;
   EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
   EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
@@ -92,7 +92,7 @@ TEST(CommandStage, VersionSuffixIsTheProgramHashAndFollowsItsContent) {
   auto p = d.file("v.sh", "#!/bin/sh\necho '{}'\n", true);
   Json params{{"command", {p}}};
   auto v1 = s->version_suffix(params);
-  EXPECT_EQ(v1, command_stage::sha256_hex("#!/bin/sh\necho '{}'\n"));
+  EXPECT_EQ(v1, dpiflow::sha256_hex("#!/bin/sh\necho '{}'\n"));
   d.file("v.sh", "#!/bin/sh\necho '{\"changed\": 1}'\n", true);
   EXPECT_NE(s->version_suffix(params), v1);
   // Found on PATH: `sh` resolves to a real file.

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "engine/workflow.hpp"
+#include "engine/core/sha256.hpp"
 
 namespace dpiflow {
 namespace {
