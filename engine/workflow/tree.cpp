@@ -167,7 +167,7 @@ NodeP from_yaml(const YAML::Node& y, const FileP& file, const std::string& where
       const bool split = opt.split_dots || (opt.split_at && opt.split_at(where));
       std::vector<NodeP> merges;  // YAML merge keys "<<", applied underneath
       for (auto it = y.begin(); it != y.end(); ++it) {
-        const YAML::Node& k = it->first;
+        const YAML::Node k = it->first;  // a copy: it-> yields a temporary proxy
         Node keymark;
         set_mark(keymark, k.Mark());
         if (!k.IsScalar()) {
