@@ -87,6 +87,8 @@ void System::compute_forces() {
   }
   constexpr bool kHistory = (F & (kMindlin | kJkr | kLog)) != 0;
   const double range = range_;
+  const bool pinch = pinch_on_;
+  const bool any_embedded = n_embedded_ > 0;
   // small-small pairs from the Verlet list
   {
     const std::size_t npairs = list_.pi.size();
@@ -104,6 +106,10 @@ void System::compute_forces() {
         continue;
       }
       const double dist = std::sqrt(d2);
+      if (any_embedded && dist < sum_r) {
+        if (embedded_[i]) backed_[j] = 1;
+        if (embedded_[j]) backed_[i] = 1;
+      }
       interact<F, false>(pi[k], pj[k], d / dist, dist - sum_r, P.radius[j], P.v[j], P.w[j], P.inv_mass[j],
                          P.inv_inertia[j], P.material[j], hist[k]);
     }
@@ -120,6 +126,7 @@ void System::compute_forces() {
       for (std::size_t q = 0; q < l; ++q)
         if (static_cast<std::size_t>(large_[q]) == i) other_large_first = true;
       if (other_large_first) continue;
+      if (embedded_[i]) continue;  // pressed into the wall: the large body passes over it
       const Vec3 d = P.x[i] - P.x[L];
       const double sum_r = P.radius[i] + P.radius[L];
       const double lim = sum_r + range;
@@ -131,9 +138,12 @@ void System::compute_forces() {
       const double dist = std::sqrt(d2);
       interact<F, false>(static_cast<int>(i), static_cast<int>(L), d / dist, dist - sum_r, P.radius[L],
                          P.v[L], P.w[L], P.inv_mass[L], P.inv_inertia[L], P.material[L], lh[i]);
+      if (pinch && backed_[i] && !P.fixed[i] && sum_r - dist > options.pinch_overlap * P.radius[i])
+        to_embed_.push_back(static_cast<int>(i));
     }
   }
   // walls
+  if (pinch) std::fill(backed_.begin(), backed_.end(), std::uint8_t{0});
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const WallSurface& s = *walls_[w].surface;
     const int wm = walls_[w].material;
@@ -149,11 +159,16 @@ void System::compute_forces() {
         through_wall_ = static_cast<int>(i);
         through_wall_id_ = static_cast<int>(w);
       }
+      if (pinch && wc.gap < 0) backed_[i] = 1;
       interact<F, true>(static_cast<int>(i), -1 - static_cast<int>(w), wc.normal, wc.gap, 0.0,
                         wc.wall_velocity, Vec3::Zero(), 0.0, 0.0, wm, wh[i]);
     }
   }
   for (auto& b : body_) b->apply(P, time_);
+  if (!to_embed_.empty()) {
+    for (int i : to_embed_) embed(static_cast<std::size_t>(i));
+    to_embed_.clear();
+  }
 }
 
 }  // namespace dpiflow::dem

@@ -146,6 +146,11 @@ void System::init(double dt) {
   log_.clear();
   max_overlap_ratio_ = 0;
   through_wall_ = -1;
+  embedded_.assign(n, 0);
+  backed_.assign(n, 0);
+  to_embed_.clear();
+  n_embedded_ = 0;
+  pinch_on_ = options.pinch_overlap > 0 && !walls_.empty() && !large_.empty();
   initialised_ = true;
   compute_forces_dispatch();
   energy0_ = conservative() ? total_energy() : 0;
@@ -160,6 +165,19 @@ void System::compute_forces_dispatch() {
 void System::release(ContactHistory& h, int i, int j) {
   if (h.t_start >= 0 && log_contacts_) log_.push_back({i, j, h.t_start, time_, h.peak_overlap, h.peak_force});
   h = ContactHistory{};
+}
+
+void System::embed(std::size_t i) {
+  if (embedded_[i]) return;
+  auto& P = particles;
+  embedded_[i] = 1;
+  ++n_embedded_;
+  P.fixed[i] = 1;
+  P.inv_mass[i] = 0;
+  P.inv_inertia[i] = 0;
+  P.v[i].setZero();
+  P.w[i].setZero();
+  for (std::size_t l = 0; l < large_.size(); ++l) release(large_hist_[l][i], static_cast<int>(i), large_[l]);
 }
 
 void System::step() {
@@ -212,12 +230,14 @@ void System::guard() const {
     for (int l : large_) {
       const auto L = static_cast<std::size_t>(l);
       if (L != i && (P.x[i] - P.x[L]).norm() < P.radius[i] + P.radius[L])
-        throw StageError("guard: particle " + std::to_string(i) + " (radius " + fmt(P.radius[i]) +
-                         " m) is pinched between body " + std::to_string(l) + " (radius " + fmt(P.radius[L]) +
-                         " m) and wall '" + walls_[static_cast<std::size_t>(through_wall_id_)].name + "' at t = " +
-                         fmt(time_) + " s: the large body sinks deeper into the wall than the small one is thick, "
-                         "so its centre was pushed behind the wall; use a stiffer (physical) modulus or a lower "
-                         "impact velocity");
+        throw StageError(
+            "guard: particle " + std::to_string(i) + " (radius " + fmt(P.radius[i]) +
+            " m) is pinched between body " + std::to_string(l) + " (radius " + fmt(P.radius[L]) +
+            " m) and wall '" + walls_[static_cast<std::size_t>(through_wall_id_)].name +
+            "' at t = " + fmt(time_) +
+            " s: the large body sinks deeper into the wall than the small one is thick, "
+            "so its centre was pushed behind the wall; use a stiffer (physical) modulus or a lower "
+            "impact velocity");
     }
     throw StageError("guard: particle " + std::to_string(i) + " (radius " + fmt(P.radius[i]) +
                      " m) passed through wall '" + walls_[static_cast<std::size_t>(through_wall_id_)].name +
@@ -293,7 +313,7 @@ void System::for_each_near(double range, const std::function<void(int, int, doub
       bool earlier = false;
       for (std::size_t q = 0; q < l; ++q)
         if (static_cast<std::size_t>(large_[q]) == i) earlier = true;
-      if (earlier) continue;
+      if (earlier || embedded(i)) continue;
       const double gap = (P.x[i] - P.x[L]).norm() - P.radius[i] - P.radius[L];
       if (gap <= range) fn(static_cast<int>(i), static_cast<int>(L), gap);
     }

@@ -6,6 +6,7 @@
 // Velocity Verlet for translation and rotation. The pair force loop is compiled once per valid effect
 // combination (force_loop.hpp) and picked once, in init(): an effect the scene does not name costs nothing.
 #pragma once
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -28,11 +29,16 @@ struct WallEntry {
 };
 
 struct SystemOptions {
-  double h_min = 0.4e-9;           // vdW minimum separation, m [choice]
-  double h_cut = 100e-9;           // vdW cut-off, m [choice]
-  double skin = 0;                 // Verlet skin, m; 0 = 0.25 x the smallest diameter
-  double large_ratio = 4;          // bodies with radius > large_ratio x the smallest radius are handled apart
-  double overlap_limit = 0.5;      // guard: overlap / smaller radius
+  double h_min = 0.4e-9;       // vdW minimum separation, m [choice]
+  double h_cut = 100e-9;       // vdW cut-off, m [choice]
+  double skin = 0;             // Verlet skin, m; 0 = 0.25 x the smallest diameter
+  double large_ratio = 4;      // bodies with radius > large_ratio x the smallest radius are handled apart
+  double overlap_limit = 0.5;  // guard: overlap / smaller radius
+  // Pinch: a small particle pressed by a large body against a wall (or against a particle already embedded)
+  // beyond this overlap with the large body, as a fraction of its own radius, is embedded in the wall: it
+  // stops moving and no longer interacts with the large bodies (docs/physics-stage1.md, "pinched drug"). 0 =
+  // off.
+  double pinch_overlap = 0.2;      // [choice]
   int guard_interval = 100;        // steps between guard checks
   double energy_tolerance = 0.01;  // guard: allowed energy growth / energy scale, conservative scenes only
   BodyForceOptions body;           // gravity vector, flow, drag model
@@ -85,6 +91,10 @@ class System {
   const std::vector<ContactRecord>& contact_log() const { return log_; }
   void close_contact_log();
   const std::vector<int>& large_bodies() const { return large_; }
+  // Particles embedded in a wall by the pinch rule (they are fixed; for_each_near skips them against large
+  // bodies).
+  bool embedded(std::size_t i) const { return i < embedded_.size() && embedded_[i] != 0; }
+  int embedded_count() const { return n_embedded_; }
   double interaction_range() const { return range_; }
 
   // the force loop (force_loop.hpp); public so the dispatch table can take its address
@@ -94,6 +104,7 @@ class System {
  private:
   void compute_forces_dispatch();
   void release(ContactHistory& h, int i, int j);
+  void embed(std::size_t i);
   template <unsigned F, bool Wall>
   void interact(int i, int j, const Vec3& n, double gap, double rj, const Vec3& vj, const Vec3& wj,
                 double inv_mj, double inv_ij, int mat_j, ContactHistory& h);
@@ -107,6 +118,11 @@ class System {
   NeighborList list_;
   std::vector<std::vector<ContactHistory>> large_hist_, wall_hist_;
   std::vector<ContactRecord> log_;
+  // pinch state: backed_[i] = i touched a wall (last step) or an embedded particle (this step)
+  std::vector<std::uint8_t> embedded_, backed_;
+  std::vector<int> to_embed_;
+  int n_embedded_ = 0;
+  bool pinch_on_ = false;
   void (System::*force_fn_)() = nullptr;
   double time_ = 0, dt_ = 0, range_ = 0, global_damping_ = 0;
   RunStats stats_;

@@ -63,6 +63,7 @@ struct ImpactConfig {
   std::string fine_basis = "d_v";  // d_v | d_a
   double launch_gap = -1;          // lowest surface above the wall, m; < 0: one drug diameter
   double overlap_limit = 0.5;
+  double pinch_overlap = 0.2;  // dem::SystemOptions::pinch_overlap [choice]
 };
 
 struct Fragment {
@@ -84,6 +85,7 @@ struct ImpactOutcome {
   long steps = 0;
   double particle_steps = 0;
   long rebuilds = 0;
+  int embedded = 0;  // drugs pressed into the wall by the pinch rule (counted in dpf)
   std::string end_reason;
   std::vector<std::string> warnings;
 };

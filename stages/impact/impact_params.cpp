@@ -193,6 +193,10 @@ std::vector<ParamSpec> impact_param_specs() {
   v.push_back(num("launch_gap", "m", "um", -1.0, -1.0, 1e-3,
                   "lowest surface above the wall at launch; -1 = one drug diameter"));
   v.push_back(num("overlap_limit", "", "", 0.5, 0.01, 10.0, "guard: largest overlap / smaller radius"));
+  v.push_back(
+      num("pinch_overlap", "", "", 0.2, 0.0, 1.0,
+          "a drug pressed by the carrier against the wall beyond this overlap / drug radius is embedded "
+          "in the wall (deposited); 0 = off [choice]"));
   return v;
 }
 
@@ -258,6 +262,7 @@ ImpactConfig impact_config(const Json& p) {
   if (fb.is_string()) c.fine_basis = fb.get<std::string>();
   c.launch_gap = num_param(p, "launch_gap", -1);
   c.overlap_limit = num_param(p, "overlap_limit", 0.5);
+  c.pinch_overlap = num_param(p, "pinch_overlap", 0.2);
   return c;
 }
 

@@ -40,6 +40,7 @@ ImpactOutcome run_impact(const ImpactConfig& cfg, const CoatedState& coated, Sta
   s.options.h_min = cc.h_min;
   s.options.h_cut = cc.h_cut;
   s.options.overlap_limit = cfg.overlap_limit;
+  s.options.pinch_overlap = cfg.pinch_overlap;
   s.options.body.gravity = Vec3(0, 0, -9.81);
   if (cfg.flow == "linear_shear")
     s.options.body.flow = std::make_shared<dem::LinearShearFlow>(Vec3(cfg.shear_velocity, 0, 0), Vec3::Zero(),
@@ -114,6 +115,7 @@ ImpactOutcome run_impact(const ImpactConfig& cfg, const CoatedState& coated, Sta
   out.steps = s.stats().steps;
   out.particle_steps = s.stats().particle_steps;
   out.rebuilds = s.stats().rebuilds;
+  out.embedded = s.embedded_count();
   out.rpf = c.n_residue / n;
   out.dpf = c.n_deposited / n;
   out.af = c.n_airborne / n;

@@ -69,15 +69,16 @@ StageOutput run_impact_stage(const StageInput& in, StageContext& ctx) {
   r["steps"] = o.steps;
   r["particle_steps"] = o.particle_steps;
   r["rebuilds"] = o.rebuilds;
+  r["embedded_count"] = o.embedded;
   r["end_time_s"] = o.end_time;
   r["first_contact_s"] = o.first_contact;
   r["end_reason"] = o.end_reason;
   Rows res;
-  res.columns = {"aerosol_fraction", "fpf_aerosol",     "fpf_loaded", "rpf_loaded", "dpf_loaded",
-                 "drug_count",       "n_fragments",     "dt_s",       "steps",      "particle_steps",
-                 "end_time_s",       "first_contact_s", "end_reason"};
+  res.columns = {"aerosol_fraction", "fpf_aerosol",     "fpf_loaded", "rpf_loaded",    "dpf_loaded",
+                 "drug_count",       "n_fragments",     "dt_s",       "steps",         "particle_steps",
+                 "end_time_s",       "first_contact_s", "end_reason", "embedded_count"};
   res.data.push_back({o.af, o.fpf_aerosol, o.fpf_loaded, o.rpf, o.dpf, o.drug_count, o.fragments.size(), o.dt,
-                      o.steps, o.particle_steps, o.end_time, o.first_contact, o.end_reason});
+                      o.steps, o.particle_steps, o.end_time, o.first_contact, o.end_reason, o.embedded});
   out.tables["impact_result"] = std::move(res);
   Rows fr;
   fr.columns = {"n", "d_v_um", "d_a_um", "fine_dv", "fine_da"};
@@ -108,7 +109,7 @@ StageSpec coating_stage() {
 StageSpec impact_stage() {
   StageSpec s;
   s.name = "impact";
-  s.version = "1";
+  s.version = "2";  // 2: pinch rule
   s.doc = "stage I: a drug-coated carrier hits a wall; residue, deposited and airborne (fine) drug fractions";
   s.params = impact_param_specs();
   s.presets = Json{{"materials", material_presets()}};
@@ -125,7 +126,9 @@ StageSpec impact_stage() {
         col("particle_steps", ColumnType::Real, "particles x steps"),
         col("end_time_s", ColumnType::Real, "simulated time at the end"),
         col("first_contact_s", ColumnType::Real, "time of first wall contact (-1 = none)"),
-        col("end_reason", ColumnType::Text, "stable | max_time")},
+        col("end_reason", ColumnType::Text, "stable | max_time"),
+        col("embedded_count", ColumnType::Integer,
+            "drugs pressed into the wall by the carrier (pinch rule), counted as deposited")},
        "one row per impact"},
       {"impact_fragment",
        {col("n", ColumnType::Integer, "primary drug particles in the fragment"),
@@ -139,10 +142,11 @@ StageSpec impact_stage() {
         col("dpf", ColumnType::Real, "deposited fraction"), col("af", ColumnType::Real, "airborne fraction")},
        "fractions at every sample"},
   };
-  s.views = {{"impact", "impact_result", impact_view_params(), true,
-              "one row per impact with its parameters and cost"},
-             {"fragment", "impact_fragment", impact_view_params(), false, "fragments of every impact"},
-             {"impact_series", "impact_series_row", impact_view_params(), false, "time series of the fractions"}};
+  s.views = {
+      {"impact", "impact_result", impact_view_params(), true,
+       "one row per impact with its parameters and cost"},
+      {"fragment", "impact_fragment", impact_view_params(), false, "fragments of every impact"},
+      {"impact_series", "impact_series_row", impact_view_params(), false, "time series of the fractions"}};
   s.prerequisite = Prerequisite{"coating", coating_params_from_impact};
   s.check = [](const Json& p, std::vector<Diagnostic>& problems) {
     const Json* eff = find_param(p, "effects");

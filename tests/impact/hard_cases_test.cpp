@@ -57,10 +57,21 @@ TEST(HardCases, PhysicalModulusWithDerivedStep) {
 }
 
 // The reduced modulus at 15 m/s: the 20 um carrier sinks ~1.7 um into the wall, more than a drug under it can
-// take. The run must stop with a diagnostic naming the pinch, never return a drug behind the wall.
-TEST(HardCases, ReducedModulusPinchedDrugStopsWithDiagnostic) {
+// take. With the pinch rule (default) the drugs under the carrier are embedded in the wall and counted as
+// deposited; the run finishes classified. With the rule off it must stop with a diagnostic naming the pinch,
+// never return a drug behind the wall.
+TEST(HardCases, ReducedModulusPinchedDrugIsEmbedded) {
+  const auto o = run(small_impact(15, 45, 0));
+  expect_consistent(o);
+  EXPECT_GT(o.embedded, 0);
+  EXPECT_GE(o.dpf * o.drug_count, o.embedded - 1e-9);
+}
+
+TEST(HardCases, ReducedModulusPinchWithoutRuleStopsWithDiagnostic) {
+  Json p = small_impact(15, 45, 0);
+  p["pinch_overlap"] = 0.0;
   try {
-    const auto o = run(small_impact(15, 45, 0));
+    const auto o = run(p);
     FAIL() << "expected the pinch diagnostic, got af = " << o.af;
   } catch (const StageError& e) {
     EXPECT_NE(std::string(e.what()).find("pinched between body 0"), std::string::npos) << e.what();

@@ -140,15 +140,20 @@ TEST(Classify, EveryDrugInExactlyOneClassAtEverySample) {
     const std::size_t n = drugs.size();
     std::vector<int> comp(n, -1);
     int nc = 0;
+    // a drug embedded in the wall by the pinch rule is part of the wall
+    auto emb = [&](std::size_t k) { return s.embedded(k + 1); };
+    auto touch = [&](std::size_t a, std::size_t b) {
+      return (P.x[a + 1] - P.x[b + 1]).norm() - 2e-6 <= 0.4e-9;
+    };
     for (std::size_t a = 0; a < n; ++a) {
-      if (comp[a] >= 0) continue;
+      if (comp[a] >= 0 || emb(a)) continue;
       std::vector<std::size_t> stack{a};
       comp[a] = nc;
       while (!stack.empty()) {
         const std::size_t k = stack.back();
         stack.pop_back();
         for (std::size_t b = 0; b < n; ++b)
-          if (comp[b] < 0 && (P.x[k + 1] - P.x[b + 1]).norm() - 2e-6 <= 0.4e-9) {
+          if (comp[b] < 0 && !emb(b) && touch(k, b)) {
             comp[b] = nc;
             stack.push_back(b);
           }
@@ -158,10 +163,18 @@ TEST(Classify, EveryDrugInExactlyOneClassAtEverySample) {
     std::vector<int> carrier_comp(static_cast<std::size_t>(nc), 0),
         wall_comp(static_cast<std::size_t>(nc), 0);
     for (std::size_t k = 0; k < n; ++k) {
-      if ((P.x[k + 1] - P.x[0]).norm() - 11e-6 <= 0.4e-9) carrier_comp[static_cast<std::size_t>(comp[k])] = 1;
-      if (P.x[k + 1].z() - 1e-6 <= 0.4e-9) wall_comp[static_cast<std::size_t>(comp[k])] = 1;
+      if (emb(k)) continue;
+      const auto cc = static_cast<std::size_t>(comp[k]);
+      if ((P.x[k + 1] - P.x[0]).norm() - 11e-6 <= 0.4e-9) carrier_comp[cc] = 1;
+      if (P.x[k + 1].z() - 1e-6 <= 0.4e-9) wall_comp[cc] = 1;
+      for (std::size_t b = 0; b < n; ++b)
+        if (emb(b) && touch(k, b)) wall_comp[cc] = 1;
     }
     for (std::size_t k = 0; k < n; ++k) {
+      if (emb(k)) {
+        EXPECT_EQ(c.cls[k], dem::DrugClass::Deposited) << "embedded drug " << k;
+        continue;
+      }
       const auto cc = static_cast<std::size_t>(comp[k]);
       const auto expect = carrier_comp[cc]
                               ? dem::DrugClass::Residue

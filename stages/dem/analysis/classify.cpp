@@ -35,6 +35,13 @@ Classification Classifier::classify(const System& s) {
     }
     const int nj = node[static_cast<std::size_t>(j)];
     if (nj < 0) return;
+    // a particle embedded in the wall by the pinch rule is part of the wall: its neighbours touch the wall
+    const bool ei = s.embedded(static_cast<std::size_t>(i)), ej = s.embedded(static_cast<std::size_t>(j));
+    if (ei || ej) {
+      if (ei && nj != carrier_node) on_wall[static_cast<std::size_t>(nj)] = 1;
+      if (ej && ni != carrier_node) on_wall[static_cast<std::size_t>(ni)] = 1;
+      return;
+    }
     uf.unite(static_cast<std::size_t>(ni), static_cast<std::size_t>(nj));
   });
   linked_.swap(now);
@@ -47,7 +54,10 @@ Classification Classifier::classify(const System& s) {
   std::unordered_map<std::size_t, std::size_t> frag_of_root;
   for (std::size_t k = 0; k < drugs_.size(); ++k) {
     const std::size_t r = uf.find(k);
-    if (r == croot) {
+    if (s.embedded(static_cast<std::size_t>(drugs_[k]))) {
+      c.cls[k] = DrugClass::Deposited;
+      ++c.n_deposited;
+    } else if (r == croot) {
       c.cls[k] = DrugClass::Residue;
       ++c.n_residue;
     } else if (root_on_wall.count(r)) {
