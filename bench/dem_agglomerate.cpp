@@ -5,8 +5,13 @@
 // second.
 //
 //   dem_agglomerate [DATA_FILE (default bench/data/agglomerate-2151.data, run from the repo root)] [STEPS]
-//   [SKIN_M]
+//   [SKIN_M] [WARMUP_STEPS]
 // Reports wall and CPU seconds of the loop (CPU time is the fair figure on a shared, loaded machine).
+// WARMUP_STEPS (default 0) are run first, untimed, one System::step() at a time, so that an instruction
+// count of a later window of the run is
+//   valgrind --tool=callgrind --instr-atstart=no --toggle-collect='dpiflow::dem::System::run*'
+//            build/bench/dem_agglomerate bench/data/agglomerate-2151.data 600 2e-6 10000
+// (the warm-up runs uninstrumented: instrumentation starts with the timed loop).
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
@@ -17,6 +22,12 @@
 
 #include "stages/dem/geometry/plane_wall.hpp"
 #include "stages/dem/system.hpp"
+
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#else
+#define CALLGRIND_START_INSTRUMENTATION
+#endif
 
 using namespace dpiflow::dem;
 
@@ -57,6 +68,9 @@ int main(int argc, char** argv) {
   if (argc > 3) s.options.skin = std::atof(argv[3]);
   s.options.overlap_limit = 10;  // the scene's own settings; report, do not stop
   s.init(3.13e-9);
+  const long warmup = argc > 4 ? std::atol(argv[4]) : 0;
+  for (long k = 0; k < warmup; ++k) s.step();
+  CALLGRIND_START_INSTRUMENTATION;
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   s.run(steps);
@@ -68,8 +82,8 @@ int main(int argc, char** argv) {
     if ((s.particles.x[i] - s.particles.x[0]).norm() > s.particles.radius[0] + 3 * s.particles.radius[i])
       ++free_drugs;
   }
-  std::cout << "particles " << s.particles.size() << ", steps " << steps
-            << ", dt 3.13e-9 s, JKR particle-particle and "
+  std::cout << "particles " << s.particles.size() << ", steps " << steps << " after " << warmup
+            << " warm-up steps, dt 3.13e-9 s, JKR particle-particle and "
             << "particle-wall\nloop wall seconds " << sec << ", CPU seconds " << cpu
             << "\nparticle-steps/s (wall) " << s.particles.size() * steps / sec << "\nparticle-steps/s (CPU) "
             << s.particles.size() * steps / cpu << "\nneighbour rebuilds " << s.stats().rebuilds

@@ -1,6 +1,7 @@
 #include "stages/dem/material.hpp"
 
 #include <cmath>
+#include <numbers>
 
 namespace dpiflow::dem {
 
@@ -25,8 +26,13 @@ PairParams MaterialTable::combine(const Material& a, const Material& b) {
   p.c_t = 0.5 * (a.damping_t + b.damping_t);
   p.hamaker = std::sqrt(a.hamaker * b.hamaker);
   p.work = 2 * std::sqrt(a.surface_energy * b.surface_energy);
-  p.jkr_c = std::sqrt(2 * 3.141592653589793 * p.work / p.e_star);
+  derive(p);
   return p;
+}
+
+void MaterialTable::derive(PairParams& p) {
+  p.jkr_c = std::sqrt(2 * std::numbers::pi * p.work / p.e_star);
+  p.jkr_k = std::sqrt(8 * std::numbers::pi * p.work * p.e_star);
 }
 
 void MaterialTable::set_pair(int a, int b, const PairParams& p) {
@@ -35,14 +41,17 @@ void MaterialTable::set_pair(int a, int b, const PairParams& p) {
 
 void MaterialTable::finalize() {
   const int n = size();
+  n_ = n;
   pairs_.assign(static_cast<std::size_t>(n * n), PairParams{});
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b)
       pairs_[static_cast<std::size_t>(a * n + b)] =
           combine(materials_[static_cast<std::size_t>(a)], materials_[static_cast<std::size_t>(b)]);
   for (const auto& [ab, p] : overrides_) {
-    pairs_[static_cast<std::size_t>(ab.first * n + ab.second)] = p;
-    pairs_[static_cast<std::size_t>(ab.second * n + ab.first)] = p;
+    PairParams q = p;
+    derive(q);
+    pairs_[static_cast<std::size_t>(ab.first * n + ab.second)] = q;
+    pairs_[static_cast<std::size_t>(ab.second * n + ab.first)] = q;
   }
 }
 

@@ -27,7 +27,8 @@ struct PairParams {
   double mu_s = 0, mu_r = 0, c_n = 0, c_t = 0;
   double hamaker = 0;  // H_ij = sqrt(H_i H_j)
   double work = 0;     // JKR work of adhesion w = 2 sqrt(gamma_i gamma_j)
-  double jkr_c = 0;    // sqrt(2 pi w / E*), m^(1/2)
+  double jkr_c = 0;    // sqrt(2 pi w / E*), m^(1/2)   (derived from work and e_star by finalize())
+  double jkr_k = 0;    // sqrt(8 pi w E*): the adhesive term of the JKR force is jkr_k a^(3/2) (derived)
 };
 
 // Pair table over materials: combining rules above; mu_s, mu_r', c_n, c_t are the mean of the two materials
@@ -40,13 +41,15 @@ class MaterialTable {
   int find(const std::string& name) const;  // -1 if absent
   void finalize();                          // computes the pair table (call after the last add / set_pair)
   void set_pair(int a, int b, const PairParams& p);
-  const PairParams& pair(int a, int b) const { return pairs_[static_cast<std::size_t>(a * size() + b)]; }
+  const PairParams& pair(int a, int b) const { return pairs_[static_cast<std::size_t>(a * n_ + b)]; }
   static PairParams combine(const Material& a, const Material& b);
+  static void derive(PairParams& p);  // the derived fields (jkr_c, jkr_k) from work and e_star
 
  private:
   std::vector<Material> materials_;
   std::vector<PairParams> pairs_;
   std::vector<std::pair<std::pair<int, int>, PairParams>> overrides_;
+  int n_ = 0;  // size() when the pair table was computed
 };
 
 }  // namespace dpiflow::dem

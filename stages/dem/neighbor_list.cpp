@@ -16,26 +16,49 @@ inline std::size_t hash_cell(long long x, long long y, long long z, std::size_t 
 }
 
 inline bool history_active(const ContactHistory& h) {
-  return h.a > 0 || h.t_start >= 0 || h.xi.squaredNorm() > 0;
+  return h.active();
 }
 
 }  // namespace
 
-bool NeighborList::needs_rebuild(const Particles& p) const {
-  if (members_.empty()) return false;
-  Vec3 mean = Vec3::Zero();
-  for (std::size_t k = 0; k < members_.size(); ++k)
-    mean += p.x[static_cast<std::size_t>(members_[k])] - x_ref_[k];
-  mean /= static_cast<double>(members_.size());
-  const double lim2 = 0.25 * skin_ * skin_;
-  for (std::size_t k = 0; k < members_.size(); ++k)
-    if ((p.x[static_cast<std::size_t>(members_[k])] - x_ref_[k] - mean).squaredNorm() > lim2) return true;
-  return false;
+bool NeighborList::needs_rebuild(const Particles& p) {
+  const std::size_t n = members_.size();
+  if (n == 0) return false;
+  // Any reference displacement m will do: |d_i - d_j| <= |d_i - m| + |d_j - m|, so no pair that was not
+  // listed can have come into range while the two largest |d_i - m| sum to less than the skin. m is the mean
+  // displacement of the previous check (one pass instead of two).
+  const double m0 = mean_.x(), m1 = mean_.y(), m2 = mean_.z();
+  double s0 = 0, s1 = 0, s2 = 0;
+  double max1 = 0, max2 = 0;  // the two largest |d_i - m|^2
+  const double* xr = x_ref_.data()->data();
+  const double* x = p.x.data()->data();
+  const int* mem = members_.data();
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = 3 * static_cast<std::size_t>(mem[k]);
+    const double d0 = x[i] - xr[3 * k], d1 = x[i + 1] - xr[3 * k + 1], d2 = x[i + 2] - xr[3 * k + 2];
+    s0 += d0;
+    s1 += d1;
+    s2 += d2;
+    const double e0 = d0 - m0, e1 = d1 - m1, e2 = d2 - m2;
+    const double e = e0 * e0 + e1 * e1 + e2 * e2;
+    if (e > max2) {
+      if (e > max1) {
+        max2 = max1;
+        max1 = e;
+      } else {
+        max2 = e;
+      }
+    }
+  }
+  const Vec3 sum(s0, s1, s2);
+  mean_ = sum / static_cast<double>(n);
+  return std::sqrt(max1) + std::sqrt(max2) >= skin_;
 }
 
 void NeighborList::build(const Particles& p, const std::vector<int>& members) {
   ++builds_;
   members_ = members;
+  mean_ = Vec3::Zero();
   const std::size_t n = members.size();
   x_ref_.resize(n);
   for (std::size_t k = 0; k < n; ++k) x_ref_[k] = p.x[static_cast<std::size_t>(members[k])];

@@ -1,7 +1,8 @@
 // Verlet list of the small particles, built on a hashed cell grid sized for them (the big bodies are handled
 // apart by the system: each small particle is tested directly against each large body). The displacement
 // criterion is measured relative to the mean displacement of the listed particles, so a uniformly drifting
-// agglomerate never triggers a rebuild: pair distances do not change under a common translation.
+// agglomerate never triggers a rebuild: pair distances do not change under a common translation. A rebuild
+// is due when the two largest displacements (relative to that mean) sum to the skin.
 // Per-pair contact history is carried across rebuilds.
 #pragma once
 #include <vector>
@@ -19,7 +20,7 @@ class NeighborList {
     skin_ = skin;
   }
   void build(const Particles& p, const std::vector<int>& members);
-  bool needs_rebuild(const Particles& p) const;
+  bool needs_rebuild(const Particles& p);  // also updates the reference displacement
   double skin() const { return skin_; }
   long builds() const { return builds_; }
 
@@ -32,6 +33,7 @@ class NeighborList {
   long builds_ = 0;
   std::vector<int> members_;
   std::vector<Vec3> x_ref_;
+  Vec3 mean_ = Vec3::Zero();  // mean displacement at the last check
   // scratch
   std::vector<int> cell_start_, cell_items_, bucket_of_;
   std::vector<long long> cx_, cy_, cz_;

@@ -10,6 +10,9 @@
 namespace dpiflow::dem {
 
 using Vec3 = Eigen::Vector3d;
+// The hot loops (force_loop.hpp, neighbor_list.cpp, System::step) read a std::vector<Vec3> as 3 n packed
+// doubles: x[3 i + c] is component c of particle i.
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
 
 struct Particles {
   std::vector<Vec3> x, v, w, f, t;  // position m, velocity m/s, spin rad/s, force N, torque N m

@@ -1,19 +1,37 @@
 // What the pair effects share while one pair (or sphere-wall contact) is evaluated. The normal force is a
 // scalar along n (positive = repulsive on i), the tangential force and rolling torque are vectors.
 #pragma once
+#include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "stages/dem/material.hpp"
 #include "stages/dem/particles.hpp"
 
 namespace dpiflow::dem {
 
-// Per-contact history, kept across neighbour rebuilds (neighbor_list.hpp carries it over).
+// Square root for the force loop, where every argument is >= 0 or NaN already: the same value as std::sqrt,
+// without the errno check and library-call branch that -fmath-errno puts around each std::sqrt.
+inline double root(double x) {
+#if defined(__SSE2__)
+  return _mm_cvtsd_f64(_mm_sqrt_sd(_mm_setzero_pd(), _mm_set_sd(x)));
+#else
+  return std::sqrt(x);
+#endif
+}
+
+// Per-contact history, kept across neighbour rebuilds (neighbor_list.hpp carries it over). Zero (all fields
+// at their defaults) = no contact: active() says whether anything has to be carried or released.
 struct ContactHistory {
   Vec3 xi = Vec3::Zero();   // tangential spring displacement (Mindlin), m
-  double a = 0;             // JKR contact radius of the last step (0 = not in JKR contact), m
+  double s = 0;             // JKR: sqrt of the last step's contact radius (0 = not in JKR contact), m^(1/2)
   double jkr_sf = 0;        // JKR: s_f = (R* c / 4)^(1/3) of this contact, computed when it forms
   double t_start = -1;      // log only: time the contact started (-1 = not in contact)
   double peak_overlap = 0;  // log only
   double peak_force = 0;    // log only: peak normal force, N
+  bool live = false;        // set by the force loop while touching; cleared (with everything) on release
+  bool active() const { return live || s > 0 || t_start >= 0 || xi.x() != 0 || xi.y() != 0 || xi.z() != 0; }
 };
 
 struct ContactRecord {
@@ -30,6 +48,7 @@ struct ContactState {
   // outputs
   bool touching = false;
   double a = 0;            // contact radius
+  double sqrt_a = 0;       // sqrt(a), set with a by the normal law (damping and friction scale with it)
   double load = 0;         // |F_cn|: the elastic load friction and rolling scale with
   double fn = 0;           // normal force along n on i
   Vec3 ft = Vec3::Zero();  // tangential force on i

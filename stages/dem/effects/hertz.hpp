@@ -10,7 +10,8 @@ namespace dpiflow::dem::effects {
 inline void hertz(ContactState& c) {
   if (c.delta <= 0) return;
   c.touching = true;
-  c.a = std::sqrt(c.r_star * c.delta);
+  c.a = root(c.r_star * c.delta);
+  c.sqrt_a = root(c.a);
   c.load = (4.0 / 3.0) * c.p->e_star * c.a * c.delta;
   c.fn += c.load;
 }
