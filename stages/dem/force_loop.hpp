@@ -1,5 +1,7 @@
 // The force loop, a template over the active pair effects (effects/flags.hpp). Included by system.cpp only.
 // `if constexpr` removes every effect the scene does not name from the compiled loop.
+// Written on plain double components (particles.hpp: a std::vector<Vec3> is 3 doubles per particle, packed):
+// at -O2 GCC leaves many small Eigen expressions as out-of-line calls, which cost more than the arithmetic.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -10,20 +12,22 @@
 #include "stages/dem/effects/mindlin.hpp"
 #include "stages/dem/effects/rolling.hpp"
 #include "stages/dem/effects/vdw.hpp"
+#include "stages/dem/geometry/plane_wall.hpp"
 #include "stages/dem/system.hpp"
 
 namespace dpiflow::dem {
 
 // One pair (Wall = false) or sphere-wall contact (Wall = true: 1/R_j = 1/m_j = 0). n points from j to i.
 template <unsigned F, bool Wall>
-inline void System::interact(int i, int j, const Vec3& n, double gap, double rj, const Vec3& vj,
-                             const Vec3& wj, double inv_mj, double inv_ij, int mat_j, ContactHistory& h) {
+[[gnu::always_inline]] inline void System::interact(int i, int j, const double* n, double gap, double rj,
+                                                    const double* vj, const double* wj, double inv_mj,
+                                                    double inv_ij, int mat_j, ContactHistory& h) {
   auto& P = particles;
   const auto ui = static_cast<std::size_t>(i);
   const double ri = P.radius[ui];
   ContactState c;
   c.p = &materials.pair(P.material[ui], mat_j);
-  c.n = n;
+  c.n = Vec3(n[0], n[1], n[2]);
   c.delta = -gap;
   if constexpr (Wall)
     c.r_star = ri;
@@ -33,16 +37,30 @@ inline void System::interact(int i, int j, const Vec3& n, double gap, double rj,
   c.m_star = inv_m > 0 ? 1.0 / inv_m : P.mass[ui];
   if constexpr ((F & kHertz) != 0) effects::hertz(c);
   if constexpr ((F & kJkr) != 0) effects::jkr(c, h);
+  double ft[3] = {0, 0, 0};
   if constexpr ((F & (kHertz | kJkr)) != 0) {
     if (c.touching) {
-      const Vec3 vrel = P.v[ui] - vj - (ri * P.w[ui] + rj * wj).cross(n);
-      const double vn = vrel.dot(n);
+      h.live = true;
+      const double* vi = P.v[ui].data();
+      const double* wi = P.w[ui].data();
+      // relative velocity at the contact point: v_i - v_j - (r_i w_i + r_j w_j) x n
+      const double s0 = ri * wi[0] + rj * wj[0], s1 = ri * wi[1] + rj * wj[1], s2 = ri * wi[2] + rj * wj[2];
+      const double vr0 = vi[0] - vj[0] - (s1 * n[2] - s2 * n[1]);
+      const double vr1 = vi[1] - vj[1] - (s2 * n[0] - s0 * n[2]);
+      const double vr2 = vi[2] - vj[2] - (s0 * n[1] - s1 * n[0]);
+      const double vn = vr0 * n[0] + vr1 * n[1] + vr2 * n[2];
       if constexpr ((F & kDamping) != 0) effects::damping(c, vn);
-      if constexpr ((F & kMindlin) != 0) effects::mindlin(c, h, vrel - vn * n, dt_);
-      if constexpr ((F & kRolling) != 0) effects::rolling(c, P.w[ui] - wj, P.inv_inertia[ui] + inv_ij, dt_);
-      const double ratio = c.delta / (Wall ? ri : std::min(ri, rj));
-      if (ratio > max_overlap_ratio_) {
-        max_overlap_ratio_ = ratio;
+      if constexpr ((F & kMindlin) != 0) {
+        const double vt[3] = {vr0 - vn * n[0], vr1 - vn * n[1], vr2 - vn * n[2]};
+        effects::mindlin_xyz(h.xi.data(), n, vt, c.p->mu_s, c.p->g_star,
+                             effects::mindlin_damping_coefficient(*c.p, c.m_star), c.a, c.sqrt_a, c.load, dt_,
+                             ft);
+      }
+      if constexpr ((F & kRolling) != 0)
+        effects::rolling(c, P.w[ui] - Vec3(wj[0], wj[1], wj[2]), P.inv_inertia[ui] + inv_ij, dt_);
+      const double rmin = Wall ? ri : std::min(ri, rj);
+      if (c.delta > max_overlap_ratio_ * rmin) {  // the guard's largest overlap / smaller radius
+        max_overlap_ratio_ = c.delta / rmin;
         overlap_i_ = i;
         overlap_j_ = j;
       }
@@ -52,7 +70,8 @@ inline void System::interact(int i, int j, const Vec3& n, double gap, double rj,
         h.peak_force = std::max(h.peak_force, std::abs(c.fn));
       }
     } else {
-      if constexpr ((F & (kMindlin | kLog)) != 0) release(h, i, j);
+      if constexpr ((F & (kMindlin | kLog | kJkr)) != 0)
+        if (h.live) release(h, i, j);
     }
   }
   if constexpr ((F & kVdw) != 0) {
@@ -64,53 +83,93 @@ inline void System::interact(int i, int j, const Vec3& n, double gap, double rj,
         c.fn -= effects::vdw_sphere_sphere(c.p->hamaker, ri, rj, h_eff);
     }
   }
-  const Vec3 force = c.fn * n + c.ft;
-  P.f[ui] += force;
+  if constexpr ((F & kMindlin) == 0) {
+    ft[0] = c.ft.x();
+    ft[1] = c.ft.y();
+    ft[2] = c.ft.z();
+  }
+  const double f0 = c.fn * n[0] + ft[0], f1 = c.fn * n[1] + ft[1], f2 = c.fn * n[2] + ft[2];
+  double* fi = P.f[ui].data();
+  fi[0] += f0;
+  fi[1] += f1;
+  fi[2] += f2;
+  if constexpr (!Wall) {
+    double* fj = P.f[static_cast<std::size_t>(j)].data();
+    fj[0] -= f0;
+    fj[1] -= f1;
+    fj[2] -= f2;
+  }
   if constexpr ((F & (kMindlin | kRolling)) != 0) {
-    const Vec3 tq = -(n.cross(c.ft));
-    P.t[ui] += ri * tq + c.mr;
+    // torque of ft about each centre: -(n x ft) r, plus the rolling torque
+    const double q0 = -(n[1] * ft[2] - n[2] * ft[1]);
+    const double q1 = -(n[2] * ft[0] - n[0] * ft[2]);
+    const double q2 = -(n[0] * ft[1] - n[1] * ft[0]);
+    double* ti = P.t[ui].data();
+    double m0 = 0, m1 = 0, m2 = 0;
+    if constexpr ((F & kRolling) != 0) {
+      m0 = c.mr.x();
+      m1 = c.mr.y();
+      m2 = c.mr.z();
+    }
+    ti[0] += ri * q0 + m0;
+    ti[1] += ri * q1 + m1;
+    ti[2] += ri * q2 + m2;
     if constexpr (!Wall) {
-      const auto uj = static_cast<std::size_t>(j);
-      P.t[uj] += rj * tq - c.mr;
+      double* tj = P.t[static_cast<std::size_t>(j)].data();
+      tj[0] += rj * q0 - m0;
+      tj[1] += rj * q1 - m1;
+      tj[2] += rj * q2 - m2;
     }
   }
-  if constexpr (!Wall) P.f[static_cast<std::size_t>(j)] -= force;
 }
 
 template <unsigned F>
 void System::compute_forces() {
   auto& P = particles;
   const std::size_t np = P.size();
-  for (std::size_t i = 0; i < np; ++i) {
-    P.f[i].setZero();
-    P.t[i].setZero();
-  }
+  // P.f and P.t are zero on entry: System::step() clears them after their last use, init() before the first
+  // call
   constexpr bool kHistory = (F & (kMindlin | kJkr | kLog)) != 0;
   const double range = range_;
   const bool pinch = pinch_on_;
   const bool any_embedded = n_embedded_ > 0;
-  // small-small pairs from the Verlet list
+  const double* x = P.x.data()->data();
+  const double* rad = P.radius.data();
+  // small-small pairs from the Verlet list, in two passes: a lean one over every listed pair that keeps those
+  // in range (and releases the histories of those that left it), then the contacts
   {
     const std::size_t npairs = list_.pi.size();
     const int* pi = list_.pi.data();
     const int* pj = list_.pj.data();
     ContactHistory* hist = list_.hist.data();
+    near_.resize(npairs);
+    int* near = near_.data();
+    std::size_t nn = 0;
     for (std::size_t k = 0; k < npairs; ++k) {
       const auto i = static_cast<std::size_t>(pi[k]), j = static_cast<std::size_t>(pj[k]);
-      const Vec3 d = P.x[i] - P.x[j];
-      const double sum_r = P.radius[i] + P.radius[j];
-      const double lim = sum_r + range;
-      const double d2 = d.squaredNorm();
-      if (d2 > lim * lim) {
-        if constexpr (kHistory) release(hist[k], pi[k], pj[k]);
-        continue;
-      }
-      const double dist = std::sqrt(d2);
+      const double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1],
+                   d2 = x[3 * i + 2] - x[3 * j + 2];
+      const double lim = rad[i] + rad[j] + range;
+      const bool in = d0 * d0 + d1 * d1 + d2 * d2 <= lim * lim;
+      near[nn] = static_cast<int>(k);
+      nn += in ? 1 : 0;
+      if constexpr (kHistory)
+        if (!in && hist[k].live) release(hist[k], pi[k], pj[k]);
+    }
+    for (std::size_t q = 0; q < nn; ++q) {
+      const auto k = static_cast<std::size_t>(near[q]);
+      const auto i = static_cast<std::size_t>(pi[k]), j = static_cast<std::size_t>(pj[k]);
+      const double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1],
+                   d2 = x[3 * i + 2] - x[3 * j + 2];
+      const double sum_r = rad[i] + rad[j];
+      const double dist = root(d0 * d0 + d1 * d1 + d2 * d2);
       if (any_embedded && dist < sum_r) {
         if (embedded_[i]) backed_[j] = 1;
         if (embedded_[j]) backed_[i] = 1;
       }
-      interact<F, false>(pi[k], pj[k], d / dist, dist - sum_r, P.radius[j], P.v[j], P.w[j], P.inv_mass[j],
+      const double inv = 1.0 / dist;
+      const double n[3] = {d0 * inv, d1 * inv, d2 * inv};
+      interact<F, false>(pi[k], pj[k], n, dist - sum_r, rad[j], P.v[j].data(), P.w[j].data(), P.inv_mass[j],
                          P.inv_inertia[j], P.material[j], hist[k]);
     }
   }
@@ -118,41 +177,73 @@ void System::compute_forces() {
   for (std::size_t l = 0; l < large_.size(); ++l) {
     const auto L = static_cast<std::size_t>(large_[l]);
     auto& lh = large_hist_[l];
+    const double xl0 = x[3 * L], xl1 = x[3 * L + 1], xl2 = x[3 * L + 2];
+    const double rl = rad[L];
+    const bool fixed_l = P.fixed[L] != 0;
+    const double* vl = P.v[L].data();
+    const double* wl = P.w[L].data();
     for (std::size_t i = 0; i < np; ++i) {
+      const double d0 = x[3 * i] - xl0, d1 = x[3 * i + 1] - xl1, d2 = x[3 * i + 2] - xl2;
+      const double sum_r = rad[i] + rl;
+      const double lim = sum_r + range;
+      const double dd = d0 * d0 + d1 * d1 + d2 * d2;
+      if (dd > lim * lim) {
+        if constexpr (kHistory)
+          if (lh[i].live) release(lh[i], static_cast<int>(i), static_cast<int>(L));
+        continue;
+      }
       if (i == L) continue;
-      if (P.fixed[i] && P.fixed[L]) continue;
+      if (fixed_l && P.fixed[i]) continue;
       // a pair of two large bodies is visited once, from the one listed first
       bool other_large_first = false;
       for (std::size_t q = 0; q < l; ++q)
         if (static_cast<std::size_t>(large_[q]) == i) other_large_first = true;
       if (other_large_first) continue;
       if (embedded_[i]) continue;  // pressed into the wall: the large body passes over it
-      const Vec3 d = P.x[i] - P.x[L];
-      const double sum_r = P.radius[i] + P.radius[L];
-      const double lim = sum_r + range;
-      const double d2 = d.squaredNorm();
-      if (d2 > lim * lim) {
-        if constexpr (kHistory) release(lh[i], static_cast<int>(i), static_cast<int>(L));
-        continue;
-      }
-      const double dist = std::sqrt(d2);
-      interact<F, false>(static_cast<int>(i), static_cast<int>(L), d / dist, dist - sum_r, P.radius[L],
-                         P.v[L], P.w[L], P.inv_mass[L], P.inv_inertia[L], P.material[L], lh[i]);
-      if (pinch && backed_[i] && !P.fixed[i] && sum_r - dist > options.pinch_overlap * P.radius[i])
+      const double dist = root(dd);
+      const double inv = 1.0 / dist;
+      const double n[3] = {d0 * inv, d1 * inv, d2 * inv};
+      interact<F, false>(static_cast<int>(i), static_cast<int>(L), n, dist - sum_r, rl, vl, wl, P.inv_mass[L],
+                         P.inv_inertia[L], P.material[L], lh[i]);
+      if (pinch && backed_[i] && !P.fixed[i] && sum_r - dist > options.pinch_overlap * rad[i])
         to_embed_.push_back(static_cast<int>(i));
     }
   }
-  // walls
+  // walls (a plane is evaluated inline; other surfaces through WallSurface::nearest)
   if (pinch) std::fill(backed_.begin(), backed_.end(), std::uint8_t{0});
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const WallSurface& s = *walls_[w].surface;
     const int wm = walls_[w].material;
+    const int wid = -1 - static_cast<int>(w);
     auto& wh = wall_hist_[w];
+    const auto* plane = dynamic_cast<const PlaneWall*>(&s);
+    const double zero[3] = {0, 0, 0};
+    if (plane) {
+      const double pn[3] = {plane->normal().x(), plane->normal().y(), plane->normal().z()};
+      const double pp[3] = {plane->point().x(), plane->point().y(), plane->point().z()};
+      for (std::size_t i = 0; i < np; ++i) {
+        const double gap = (x[3 * i] - pp[0]) * pn[0] + (x[3 * i + 1] - pp[1]) * pn[1] +
+                           (x[3 * i + 2] - pp[2]) * pn[2] - rad[i];
+        if (gap > range || P.fixed[i]) {
+          if constexpr (kHistory)
+            if (wh[i].live && !P.fixed[i]) release(wh[i], static_cast<int>(i), wid);
+          continue;
+        }
+        if (gap < -rad[i]) {
+          through_wall_ = static_cast<int>(i);
+          through_wall_id_ = static_cast<int>(w);
+        }
+        if (pinch && gap < 0) backed_[i] = 1;
+        interact<F, true>(static_cast<int>(i), wid, pn, gap, 0.0, zero, zero, 0.0, 0.0, wm, wh[i]);
+      }
+      continue;
+    }
     WallContact wc;
     for (std::size_t i = 0; i < np; ++i) {
       if (P.fixed[i]) continue;
       if (!s.nearest(P.x[i], P.radius[i], range, time_, wc)) {
-        if constexpr (kHistory) release(wh[i], static_cast<int>(i), -1 - static_cast<int>(w));
+        if constexpr (kHistory)
+          if (wh[i].live) release(wh[i], static_cast<int>(i), wid);
         continue;
       }
       if (wc.gap < -P.radius[i]) {
@@ -160,8 +251,8 @@ void System::compute_forces() {
         through_wall_id_ = static_cast<int>(w);
       }
       if (pinch && wc.gap < 0) backed_[i] = 1;
-      interact<F, true>(static_cast<int>(i), -1 - static_cast<int>(w), wc.normal, wc.gap, 0.0,
-                        wc.wall_velocity, Vec3::Zero(), 0.0, 0.0, wm, wh[i]);
+      interact<F, true>(static_cast<int>(i), wid, wc.normal.data(), wc.gap, 0.0, wc.wall_velocity.data(),
+                        zero, 0.0, 0.0, wm, wh[i]);
     }
   }
   for (auto& b : body_) b->apply(P, time_);

@@ -152,6 +152,10 @@ void System::init(double dt) {
   n_embedded_ = 0;
   pinch_on_ = options.pinch_overlap > 0 && !walls_.empty() && !large_.empty();
   initialised_ = true;
+  for (std::size_t i = 0; i < n; ++i) {  // the force loop accumulates; step() clears after use
+    particles.f[i].setZero();
+    particles.t[i].setZero();
+  }
   compute_forces_dispatch();
   energy0_ = conservative() ? total_energy() : 0;
   energy_scale_ = std::max(std::abs(energy0_), particles.kinetic_energy());
@@ -162,7 +166,7 @@ void System::compute_forces_dispatch() {
   (this->*force_fn_)();
 }
 
-void System::release(ContactHistory& h, int i, int j) {
+void System::release(ContactHistory& h, int i, int j) {  // the force loop calls it on live histories only
   if (h.t_start >= 0 && log_contacts_) log_.push_back({i, j, h.t_start, time_, h.peak_overlap, h.peak_force});
   h = ContactHistory{};
 }
@@ -184,17 +188,51 @@ void System::step() {
   auto& P = particles;
   const std::size_t n = P.size();
   const double hdt = 0.5 * dt_;
+  // On packed components (particles.hpp), the same arithmetic as the Vec3 form. The forces and torques are
+  // cleared here, after their last use, for the force loop to accumulate into.
+  const double dt = dt_;
+  double* x = P.x.data()->data();
+  double* v = P.v.data()->data();
+  double* w = P.w.data()->data();
+  double* f = P.f.data()->data();
+  double* t = P.t.data()->data();
+  const double* im = P.inv_mass.data();
+  const double* ii = P.inv_inertia.data();
   for (std::size_t i = 0; i < n; ++i) {
-    P.v[i] += hdt * P.inv_mass[i] * P.f[i];
-    P.w[i] += hdt * P.inv_inertia[i] * P.t[i];
-    P.x[i] += dt_ * P.v[i];
+    const double a = hdt * im[i], b = hdt * ii[i];
+    double* vi = v + 3 * i;
+    double* wi = w + 3 * i;
+    double* xi = x + 3 * i;
+    double* fi = f + 3 * i;
+    double* ti = t + 3 * i;
+    const double v0 = vi[0] + a * fi[0], v1 = vi[1] + a * fi[1], v2 = vi[2] + a * fi[2];
+    vi[0] = v0;
+    vi[1] = v1;
+    vi[2] = v2;
+    wi[0] += b * ti[0];
+    wi[1] += b * ti[1];
+    wi[2] += b * ti[2];
+    xi[0] += dt * v0;
+    xi[1] += dt * v1;
+    xi[2] += dt * v2;
+    fi[0] = fi[1] = fi[2] = 0;
+    ti[0] = ti[1] = ti[2] = 0;
   }
   time_ += dt_;
   if (list_.needs_rebuild(P)) list_.build(P, small_);
   compute_forces_dispatch();
   for (std::size_t i = 0; i < n; ++i) {
-    P.v[i] += hdt * P.inv_mass[i] * P.f[i];
-    P.w[i] += hdt * P.inv_inertia[i] * P.t[i];
+    const double a = hdt * im[i], b = hdt * ii[i];
+    double* vi = v + 3 * i;
+    double* wi = w + 3 * i;
+    const double* fi = f + 3 * i;
+    const double* ti = t + 3 * i;
+    vi[0] += a * fi[0];
+    vi[1] += a * fi[1];
+    vi[2] += a * fi[2];
+    wi[0] += b * ti[0];
+    wi[1] += b * ti[1];
+    wi[2] += b * ti[2];
   }
   if (global_damping_ > 0) {
     const double k = std::exp(-global_damping_ * dt_);

@@ -106,7 +106,7 @@ class System {
   void release(ContactHistory& h, int i, int j);
   void embed(std::size_t i);
   template <unsigned F, bool Wall>
-  void interact(int i, int j, const Vec3& n, double gap, double rj, const Vec3& vj, const Vec3& wj,
+  void interact(int i, int j, const double* n, double gap, double rj, const double* vj, const double* wj,
                 double inv_mj, double inv_ij, int mat_j, ContactHistory& h);
 
   std::vector<WallEntry> walls_;
@@ -118,6 +118,7 @@ class System {
   NeighborList list_;
   std::vector<std::vector<ContactHistory>> large_hist_, wall_hist_;
   std::vector<ContactRecord> log_;
+  std::vector<int> near_;  // force loop scratch: listed pairs within range this step
   // pinch state: backed_[i] = i touched a wall (last step) or an embedded particle (this step)
   std::vector<std::uint8_t> embedded_, backed_;
   std::vector<int> to_embed_;

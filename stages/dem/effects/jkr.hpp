@@ -5,13 +5,13 @@
 //   delta_f = -a_0^2 / (2 6^(1/3) R*)   (displacement control)
 // Hysteresis: contact forms at delta >= 0 and breaks at delta < delta_f. a(delta) is the largest root of
 // f(s) = s^4 - R* c s - R* delta = 0 (s = sqrt(a), c = sqrt(2 pi w / E*)), convex and increasing for s > s_f,
-// f'(s_f) = 0. Solved by Newton steps warm-started from the last step's root: on a convex increasing function
-// a Newton step from below lands above the root and the iterates then fall monotonically onto it, so the
-// solver cannot jump to the unstable branch or produce NaN at pull-off (the LAMMPS 2021 JKR wall does). The
-// loop stops when the error left after the step, (f''/2f') ds^2 (quadratic convergence), is below 1e-13 s:
-// from the last step's root that is one or two steps, and no cbrt (only when a contact forms).
-// In terms of s the force needs no root: a^3 = s^6, sqrt(8 pi w E* a^3) = sqrt(8 pi w E*) s^3.
-// Friction and rolling scale with |F + 2 F_c| (the LAMMPS granular convention [choice]).
+// f'(s_f) = 0. Solved by Newton steps warm-started from the last steps' roots: on a convex increasing
+// function a Newton step from below lands above the root and the iterates then fall monotonically onto it, so
+// the solver cannot jump to the unstable branch or produce NaN at pull-off (the LAMMPS 2021 JKR wall does).
+// The loop stops when the error left after the step, (f''/2f') ds^2 (quadratic convergence), is below 1e-13
+// s: from the last step's root that is one or two steps, and no cbrt (only when a contact forms). In terms of
+// s the force needs no root: a^3 = s^6, sqrt(8 pi w E* a^3) = sqrt(8 pi w E*) s^3. Friction and rolling scale
+// with |F + 2 F_c| (the LAMMPS granular convention [choice]).
 #pragma once
 #include <cmath>
 #include <numbers>
@@ -88,11 +88,20 @@ inline void jkr(ContactState& c, ContactHistory& h) {
   const double s_f = h.jkr_sf;
   if (c.delta < -0.75 * p.jkr_c * s_f) {  // delta_f
     h.s = 0;
+    h.s_prev = 0;
     h.jkr_sf = 0;
     return;
   }
   c.touching = true;
-  const double s = jkr_root(rc, s_f, r, c.delta, h.s);
+  // start from the linear extrapolation of the last two roots (s moves smoothly during a contact), which
+  // usually leaves one Newton step; any start above s_f converges
+  double guess = h.s;
+  if (h.s_prev > 0) {
+    const double e = 2 * h.s - h.s_prev;
+    if (e > s_f) guess = e;
+  }
+  const double s = jkr_root(rc, s_f, r, c.delta, guess);
+  h.s_prev = h.s;
   h.s = s;
   c.sqrt_a = s;
   c.a = s * s;
