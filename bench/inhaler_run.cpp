@@ -2,6 +2,8 @@
 // and the collision log (default scene). Prints wall and CPU time per repeat and their medians
 // (bench/README-inhaler.md).
 //   inhaler_run [--carriers N] [--velocity V] [--end T] [--repeat R] [--model impulse|soft] [--no-pairs]
+//               [--seed S] [--params JSON]   (JSON: extra stage params merged over these, e.g.
+//               '{"flow": {"end_wall_through_flow": 0}}', for the sensitivity runs quoted in docs/)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -19,6 +21,8 @@ int main(int argc, char** argv) {
   double v = 40, end = 1.5;
   std::string model = "impulse";
   bool pairs = true;
+  int seed = 1;
+  Json extra = Json::object();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() {
@@ -37,6 +41,10 @@ int main(int argc, char** argv) {
       model = next();
     else if (a == "--no-pairs")
       pairs = false;
+    else if (a == "--seed")
+      seed = std::atoi(next());
+    else if (a == "--params")
+      extra = Json::parse(next());
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
@@ -45,7 +53,9 @@ int main(int argc, char** argv) {
   Json p = {{"inlet_velocity", v},
             {"carrier", {{"count", carriers}}},
             {"end_time", end},
+            {"seed", seed},
             {"collision", {{"model", model}, {"carrier_carrier", pairs}}}};
+  p.merge_patch(extra);
   const auto cfg = inhaler::config_from_params(p);
   std::vector<double> wall, cpu;
   for (int r = 0; r < repeat; ++r) {
@@ -60,10 +70,14 @@ int main(int argc, char** argv) {
     const auto& s = out.result;
     std::printf(
         "run %d: wall %.2f s, cpu %.2f s | device time %.3f s, exited %d, retained %d, wall impacts %zu, "
-        "carrier-carrier %zu, rows %zu, free steps %ld\n",
+        "carrier-carrier %zu, rows %zu, free steps %ld\n"
+        "  wall/carrier energy %.1f, impacts/carrier %.1f, mean impact %.2f +- %.2f m/s, residence median "
+        "%.3f s\n",
         r + 1, w, c, s["end_time_s"].get<double>(), s["exited"].get<int>(), s["retained"].get<int>(),
         s["wall_impacts"].get<std::size_t>(), s["carrier_impacts"].get<std::size_t>(), log.impacts.size(),
-        log.counters.free_steps);
+        log.counters.free_steps, s["energy_wall_to_carrier"].get<double>(),
+        s["impacts_per_carrier"]["mean"].get<double>(), s["impact_velocity_m_s"]["mean"].get<double>(),
+        s["impact_velocity_m_s"]["sd"].get<double>(), s["residence_time_s"]["median"].get<double>());
   }
   std::sort(wall.begin(), wall.end());
   std::sort(cpu.begin(), cpu.end());

@@ -43,10 +43,13 @@ struct InhalerConfig {
 
   // collisions
   CollisionModel collision_model = CollisionModel::Impulse;
-  double restitution = 0.5;          // carrier-wall
-  double friction = 0.3;             // carrier-wall Coulomb
-  double rolling_friction = 0.002;   // carrier-wall rolling resistance (enduring contacts)
-  double carrier_restitution = 0.5;  // carrier-carrier
+  double restitution = 0.5;         // carrier-wall
+  double friction = 0.3;            // carrier-wall Coulomb
+  double rolling_friction = 0.002;  // carrier-wall rolling resistance (enduring contacts)
+  // carrier-carrier [E, calibrated]: the effective restitution of a collision in the wall-pressed band at the
+  // chamber-top corner (both carriers loaded against the wall by 100-1000 g, part of the energy going into
+  // their wall contacts); 0.5 (a free binary impact) traps 1,000 carriers in that band (docs/inhaler.md)
+  double carrier_restitution = 0.2;
   double carrier_friction = 0.3;
   double v_min = 0.5;  // m/s: slower approaches are enduring contacts, not impacts
   bool carrier_carrier = true;

@@ -181,6 +181,10 @@ std::vector<ParamSpec> schema() {
   p.push_back(num("flow.jet_width", "m", "mm", s.jet_width, 1e-6, 0.01, "inlet-jet radial width"));
   p.push_back(num("flow.wall_through_flow", "", "", s.wall_through_flow, -2.0, 2.0,
                   "near-wall circulation: peak side-wall up-flow / V (calibrates residence times)"));
+  p.push_back(num("flow.end_wall_through_flow", "", "", s.end_wall_through_flow, 0.0, 1.0,
+                  "fraction of Q reaching the exit through the end-wall layer under the chamber top [E]"));
+  p.push_back(num("flow.end_wall_layer", "m", "mm", s.end_wall_layer, 1e-6, 0.01,
+                  "thickness scale of that end-wall inflow layer (peak inflow one layer below the top) [E]"));
   p.push_back(num("flow.grid_residual_swirl", "", "", s.grid_residual_swirl, 0.0, 1.0,
                   "swirl left after the grid (standard grid ~0.05, cross-grid larger)"));
   p.push_back(num("flow.turbulence_intensity_chamber", "", "", s.turbulence_intensity_chamber, 0.0, 2.0,
@@ -331,6 +335,8 @@ InhalerConfig config_from_params(const Json& p) {
   s.jet_decay = get_num(p, "flow.jet_decay", s.jet_decay);
   s.jet_width = get_num(p, "flow.jet_width", s.jet_width);
   s.wall_through_flow = get_num(p, "flow.wall_through_flow", s.wall_through_flow);
+  s.end_wall_through_flow = get_num(p, "flow.end_wall_through_flow", s.end_wall_through_flow);
+  s.end_wall_layer = get_num(p, "flow.end_wall_layer", s.end_wall_layer);
   s.grid_residual_swirl = get_num(p, "flow.grid_residual_swirl", s.grid_residual_swirl);
   s.turbulence_intensity_chamber =
       get_num(p, "flow.turbulence_intensity_chamber", s.turbulence_intensity_chamber);

@@ -61,12 +61,42 @@ std::vector<std::array<double, 4>> read_xy(const std::string& name) {
 }
 }  // namespace
 
+// Radial flux into the cylinder rho through the band z in [z0, z1] (inward positive).
+double band_inflow(const SwirlFlow& f, double rho, double z0, double z1) {
+  const int nt = 360, nz = 400;
+  double sum = 0;
+  for (int i = 0; i < nt; ++i)
+    for (int k = 0; k < nz; ++k) {
+      const double th = 2 * M_PI * (i + 0.5) / nt, z = z0 + (z1 - z0) * (k + 0.5) / nz;
+      const Vector3d u = f.at(Vector3d(rho * std::cos(th), rho * std::sin(th), z), 0).u;
+      sum -= (u.x() * std::cos(th) + u.y() * std::sin(th)) * rho * (2 * M_PI / nt) * ((z1 - z0) / nz);
+    }
+  return sum;
+}
+
+TEST(SwirlFlow, EndWallLayerCarriesItsShareOfTheThroughFlow) {
+  // The closed circulation carries no net flux, so the net inflow through a band is the through-flow's:
+  // (1 - f) dz / Hc uniformly plus f (1 - (1 + s) e^-s) from the end-wall layer, s = depth / end_wall_layer.
+  auto p = SwirlParams{};
+  p.wall_through_flow = 0;  // isolate the through-flow (the circulation's band flux is not zero)
+  for (double fe : {0.0, 0.5, 1.0}) {
+    p.end_wall_through_flow = fe;
+    const SwirlFlow f(geo(), p, V, 0);
+    const double Q = f.flow_rate(), Hc = geo().chamber_height, d = 1e-3, s = d / p.end_wall_layer;
+    const double expect = (1 - fe) * d / Hc + fe * (1 - (1 + s) * std::exp(-s));
+    EXPECT_NEAR(band_inflow(f, 8.7e-3, Hc - d, Hc) / Q, expect, 5e-3) << "f " << fe;
+    EXPECT_NEAR(cylinder_flux(f, 8.7e-3) / -Q, 1.0, 5e-3) << "f " << fe;
+  }
+}
+
 TEST(SwirlFlow, MassBalanceThroughEveryCrossSection) {
   const auto f = field();
   const double Q = f.flow_rate();
   EXPECT_NEAR(Q, 2 * geo().slot_area() * V, 1e-15);
   for (double rho : {8.3e-3, 8.7e-3}) EXPECT_NEAR(cylinder_flux(f, rho) / -Q, 1.0, 5e-3) << "rho " << rho;
-  EXPECT_NEAR(disk_flux(f, 0.5e-3, geo().chamber_radius) / Q, 0.5 / 8.0, 5e-3);  // fed along the height
+  // the uniform share (1 - f) is fed along the height, the end-wall share f only under the top
+  const double fe = f.params().end_wall_through_flow;
+  EXPECT_NEAR(disk_flux(f, 0.5e-3, geo().chamber_radius) / Q, (1 - fe) * 0.5 / 8.0, 5e-3);
   for (double z : {9.5e-3, 15e-3, 37e-3})
     EXPECT_NEAR(disk_flux(f, z, geo().barrel_radius) / Q, 1.0, 5e-3) << z;
   // through the grid's holes

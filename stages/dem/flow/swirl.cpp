@@ -29,10 +29,13 @@ std::string SwirlParams::validate() const {
   if (!pos(core_radius) || !pos(peak_ratio) || !pos(wall_layer) || !pos(top_layer) || !pos(jet_decay) ||
       !pos(jet_rise) || !pos(jet_width) || !pos(barrel_swirl_decay) || !pos(barrel_relax_length) ||
       !pos(barrel_profile_exponent) || !pos(mixing_length_chamber) || !pos(turbulence_wall_layer) ||
-      !pos(mixing_length_barrel) || !pos(wall_flow_exponent) || !pos(top_flow_exponent))
+      !pos(mixing_length_barrel) || !pos(wall_flow_exponent) || !pos(top_flow_exponent) ||
+      !pos(end_wall_layer))
     return "flow: lengths, angles, exponents and the peak ratio must be positive";
   if (!std::isfinite(jet_amplitude) || jet_amplitude < 0) return "flow.jet_amplitude must be >= 0";
   if (!std::isfinite(wall_through_flow)) return "flow.wall_through_flow must be finite";
+  if (!(end_wall_through_flow >= 0 && end_wall_through_flow <= 1))
+    return "flow.end_wall_through_flow must be in [0, 1]";
   if (grid_residual_swirl < 0 || grid_residual_swirl > 1) return "flow.grid_residual_swirl must be in [0, 1]";
   if (turbulence_intensity_chamber < 0 || turbulence_intensity_barrel < 0)
     return "flow turbulence intensities must be >= 0";
@@ -65,12 +68,27 @@ SwirlFlow::SwirlFlow(const AerolizerParams& g, const SwirlParams& s, double V, d
   for (int i = 0; i <= kJetTable; ++i) {
     jet_g_[i] = jet_shape(2 * kPi * i / kJetTable, nullptr);
   }
+  {
+    const double S = g.chamber_height / s.end_wall_layer;
+    ew_norm_ = 1.0 / (1.0 - (1.0 + S) * std::exp(-S));
+  }
   voidage_ = grid_.voidage();
   const double Ub = Q_ / (kPi * g.barrel_radius * g.barrel_radius);
   k_chamber_ = 1.5 * std::pow(s.turbulence_intensity_chamber * V, 2);
   k_barrel_ = 1.5 * std::pow(s.turbulence_intensity_barrel * Ub, 2);
   eps_chamber_ = kCmu75 * std::pow(k_chamber_, 1.5) / s.mixing_length_chamber;
   eps_barrel_ = kCmu75 * std::pow(k_barrel_, 1.5) / s.mixing_length_barrel;
+}
+
+double SwirlFlow::through_F(double z, double* dF) const {
+  const double Hc = g_.chamber_height, f = s_.end_wall_through_flow, d = s_.end_wall_layer;
+  const double sv = (Hc - z) / d, e = std::exp(-sv);
+  // end-wall share: Phi(z) = N ((1 + s) e^-s - (1 + S) e^-S), S = Hc / d, so that Phi(0) = 0, Phi(Hc) = 1 and
+  // Phi' = N s e^-s / d
+  const double S = Hc / d;
+  const double phi = ew_norm_ * ((1.0 + sv) * e - (1.0 + S) * std::exp(-S));
+  if (dF) *dF = (1 - f) / Hc + f * ew_norm_ * sv * e / d;
+  return (1 - f) * z / Hc + f * phi;
 }
 
 double SwirlFlow::vortex_u_theta(double rho) const {
@@ -131,11 +149,13 @@ FlowSample SwirlFlow::at(const Eigen::Vector3d& x, double t) const {
       ur += jr;
     }
     // through-flow
+    double dF;
+    const double F = through_F(z, &dF);
     if (rho < Rb) {
-      uz += Q_ * z / (kPi * Rb * Rb * Hc);
-      ur += -Q_ * rho / (2 * kPi * Rb * Rb * Hc);
+      uz += Q_ * F / (kPi * Rb * Rb);
+      ur += -Q_ * rho * dF / (2 * kPi * Rb * Rb);
     } else {
-      ur += -Q_ / (2 * kPi * rho * Hc);
+      ur += -Q_ * dF / (2 * kPi * rho);
     }
     // closed near-wall circulation
     if (A_ != 0) {

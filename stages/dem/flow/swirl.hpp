@@ -6,9 +6,9 @@
 //  - inlet jets: downstream of each slot an extra u_theta decaying with the angle, derived from an in-plane
 //  stream
 //    function so that it is divergence-free (it carries a small u_r);
-//  - through-flow Q = 2 A_slot V, divergence-free by construction (Stokes stream function): u_r = -Q/(2 pi
-//  rho Hc)
-//    outside the bore radius, u_z = Q z/(pi Rb^2 Hc) inside it;
+//  - through-flow Q = 2 A_slot V, divergence-free by construction (Stokes stream function psi = Q F(z)/(2 pi)
+//    outside the bore radius, Q F(z) rho^2/(2 pi Rb^2) inside it): u_r = -Q F'(z)/(2 pi rho) outside,
+//    u_z = Q F(z)/(pi Rb^2) inside; F(z) = (1 - f) z/Hc + f (share of the end-wall layer under the top);
 //  - a closed near-wall circulation (zero net flux, Stokes stream function): up the side wall, inwards under
 //  the
 //    chamber top, down through the core, out along the base; its strength `wall_through_flow` is the knob
@@ -29,16 +29,22 @@
 namespace dpiflow::dem {
 
 struct SwirlParams {
-  double core_radius = 3.12e-3;         // Lamb-Oseen rc; peak at 1.121 rc = 3.5 mm [OF]
-  double peak_ratio = 2.07;             // peak u_theta / V [OF: 2.02-2.07]
-  double wall_layer = 0.3e-3;           // tanh wall-layer thickness at the side wall and the base [E]
-  double top_layer = 0.5e-3;            // tanh layer under the chamber top and the grid [E]
-  double jet_amplitude = 1.0;           // extra u_theta / V at the slot, near the wall [E]
-  double jet_decay = 1.0;               // rad, e-folding angle of the jet downstream of the slot [E]
-  double jet_rise = 0.1;                // rad, angle over which the jet builds up at the slot edge [E]
-  double jet_width = 1.0e-3;            // radial width scale of the jet at the side wall [E]
-  double wall_through_flow = 0.4;       // peak up-flow at the side wall / V (closed circulation) [calibrated]
-  double wall_flow_exponent = 8;        // m: wall-layer sharpness of the circulation (thickness ~ Rc/m)
+  double core_radius = 3.12e-3;    // Lamb-Oseen rc; peak at 1.121 rc = 3.5 mm [OF]
+  double peak_ratio = 2.07;        // peak u_theta / V [OF: 2.02-2.07]
+  double wall_layer = 0.3e-3;      // tanh wall-layer thickness at the side wall and the base [E]
+  double top_layer = 0.5e-3;       // tanh layer under the chamber top and the grid [E]
+  double jet_amplitude = 1.0;      // extra u_theta / V at the slot, near the wall [E]
+  double jet_decay = 1.0;          // rad, e-folding angle of the jet downstream of the slot [E]
+  double jet_rise = 0.1;           // rad, angle over which the jet builds up at the slot edge [E]
+  double jet_width = 1.0e-3;       // radial width scale of the jet at the side wall [E]
+  double wall_through_flow = 0.4;  // peak up-flow at the side wall / V (closed circulation) [calibrated]
+  double wall_flow_exponent = 8;   // m: wall-layer sharpness of the circulation (thickness ~ Rc/m)
+  // Fraction of the through-flow Q that reaches the exit through the boundary layer under the chamber top
+  // (Ekman / Bodewadt end-wall layer of a confined vortex: the swirling core resists radial motion, so the
+  // radial inflow concentrates in the end-wall layer) instead of uniformly over the height [E]; its radial
+  // profile is s exp(-s), s = (Hc - z) / end_wall_layer (zero at the wall, peak one layer below it).
+  double end_wall_through_flow = 0.5;   // [E] vortex-chamber studies: a large part of Q, here half
+  double end_wall_layer = 0.25e-3;      // m [E] turbulent end-wall layer thickness scale (~top_layer / 2)
   double top_flow_exponent = 8;         // n: thickness of the inflow layer under the top ~ Hc/n
   double grid_residual_swirl = 0.05;    // swirl after the grid / swirl before it (standard grid) [E]
   double barrel_swirl_decay = 18e-3;    // m, e-folding length of the residual swirl in the barrel [E]
@@ -72,10 +78,13 @@ class SwirlFlow : public FlowField {
   AerolizerParams g_;
   SwirlParams s_;
   double V_, Q_, omega_;
-  double K_;         // vortex strength Gamma / (2 pi V), m
-  double A_;         // circulation amplitude
-  double jet_norm_;  // 1 / max of the angular jet shape
-  double jet_c_;     // normalisation of the radial jet shape
+  // Cumulative through-flow fraction F(z) (F(0) = 0, F(Hc) = 1) and F'(z): uniform part plus end-wall layer.
+  double through_F(double z, double* dF) const;
+  double K_;            // vortex strength Gamma / (2 pi V), m
+  double ew_norm_ = 1;  // normalisation of the end-wall profile over [0, Hc]
+  double A_;            // circulation amplitude
+  double jet_norm_;     // 1 / max of the angular jet shape
+  double jet_c_;        // normalisation of the radial jet shape
   static constexpr int kJetTable = 4096;
   std::vector<double> jet_g_;  // tabulated angular jet shape (linear between nodes)
   double b_max_;
