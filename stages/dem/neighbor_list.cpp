@@ -100,14 +100,21 @@ void NeighborList::build(const Particles& p, const std::vector<int>& members) {
     const double extra = range_ + skin_;
     std::array<std::size_t, 27> buckets{};
     std::vector<int> found;
+    // each bucket once per particle (two neighbour cells may hash to one bucket): stamp_[b] = last k that
+    // took it
+    stamp_.assign(tsize, -1);
     for (std::size_t k = 0; k < n; ++k) {
-      int nb = 0;
+      std::size_t nb = 0;
+      const int kk_stamp = static_cast<int>(k);
       for (int dx = -1; dx <= 1; ++dx)
         for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz)
-            buckets[static_cast<std::size_t>(nb++)] = hash_cell(cx_[k] + dx, cy_[k] + dy, cz_[k] + dz, mask);
-      std::sort(buckets.begin(), buckets.end());
-      const auto end = std::unique(buckets.begin(), buckets.end());
+          for (int dz = -1; dz <= 1; ++dz) {
+            const std::size_t b = hash_cell(cx_[k] + dx, cy_[k] + dy, cz_[k] + dz, mask);
+            if (stamp_[b] == kk_stamp) continue;
+            stamp_[b] = kk_stamp;
+            buckets[nb++] = b;
+          }
+      const auto end = buckets.begin() + static_cast<std::ptrdiff_t>(nb);
       const int i = members[k];
       const Vec3& xi = x_ref_[k];
       const double ri = p.radius[static_cast<std::size_t>(i)];

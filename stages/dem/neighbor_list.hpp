@@ -35,7 +35,7 @@ class NeighborList {
   std::vector<Vec3> x_ref_;
   Vec3 mean_ = Vec3::Zero();  // mean displacement at the last check
   // scratch
-  std::vector<int> cell_start_, cell_items_, bucket_of_;
+  std::vector<int> cell_start_, cell_items_, bucket_of_, stamp_;
   std::vector<long long> cx_, cy_, cz_;
   std::vector<int> npi_, npj_;
   std::vector<ContactHistory> nhist_;

@@ -66,7 +66,7 @@ inline double jkr_force(double e_star, double r_star, double w, double a) {
 
 // h.s > 0 marks an existing contact; h.xi is the Mindlin spring. s_f and delta_f follow from R* and the
 // pair's c = sqrt(2 pi w / E*): delta_f = -(3/4) c s_f (where f(s_f) = 0).
-inline void jkr(ContactState& c, ContactHistory& h) {
+[[gnu::always_inline]] inline void jkr(ContactState& c, ContactHistory& h) {
   const PairParams& p = *c.p;
   const double r = c.r_star;
   if (p.work <= 0) {  // no adhesion: plain Hertz

@@ -20,8 +20,9 @@ inline double mindlin_damping_coefficient(const PairParams& p, double m_star) {
 }
 
 // Core on plain components: xi (in/out), n, v_t; returns the force in f. ct = mindlin_damping_coefficient().
-inline void mindlin_xyz(double* xi, const double* n, const double* vt, double mu, double g_star, double ct,
-                        double a, double sqrt_a, double load, double dt, double* f) {
+[[gnu::always_inline]] inline void mindlin_xyz(double* xi, const double* n, const double* vt, double mu,
+                                               double g_star, double ct, double a, double sqrt_a, double load,
+                                               double dt, double* f) {
   // rotate the old spring into the tangent plane, keeping its length
   double x0 = xi[0], x1 = xi[1], x2 = xi[2];
   const double old_len2 = x0 * x0 + x1 * x1 + x2 * x2;
