@@ -4,23 +4,88 @@
 //   inhaler_run [--carriers N] [--velocity V] [--end T] [--repeat R] [--model impulse|soft] [--no-pairs]
 //               [--seed S] [--params JSON]   (JSON: extra stage params merged over these, e.g.
 //               '{"flow": {"end_wall_through_flow": 0}}', for the sensitivity runs quoted in docs/)
+//               [--where]   (one untimed run; prints where the carriers still inside sit at the end and
+//               their mean velocity: the diagnosis in docs/inhaler.md)
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <string>
 #include <vector>
 
+#include "stages/inhaler/carrier_tracker.hpp"
 #include "stages/inhaler/inhaler_stage.hpp"
 
 using namespace dpiflow;
+
+namespace {
+// Where the carriers still inside sit: in touch (centre within 2 r + 10 um) with the side wall and the top
+// ("corner"), the side wall, the top, the base, else in the interior; those not touching the side wall are
+// counted by radius (1 mm bins). Also their mean tangential, radial and axial velocity.
+void where(const inhaler::InhalerConfig& cfg) {
+  auto flow = inhaler::make_flow(cfg);
+  inhaler::CarrierTracker tr(cfg, *flow);
+  tr.inject_from_capsule();
+  tr.run();
+  const auto& g = cfg.geometry;
+  int exited = 0, inside = 0, corner = 0, side = 0, grid_barrel = 0;
+  int top[10] = {}, base[10] = {}, interior[10] = {};
+  double vt = 0, vr = 0, vz = 0;
+  for (const auto& c : tr.carriers()) {
+    if (c.status == 2) ++exited;
+    if (c.status != 1) continue;
+    ++inside;
+    const double rho = std::hypot(c.x.x(), c.x.y()), z = c.x.z(), near = 2 * c.r + 1e-5;
+    if (z > g.chamber_height) {
+      ++grid_barrel;
+    } else {
+      const bool sw = rho > g.chamber_radius - near, tp = z > g.chamber_height - near, bs = z < near;
+      const int bin = std::clamp(static_cast<int>(rho * 1e3), 0, 9);
+      if (sw && tp)
+        ++corner;
+      else if (sw)
+        ++side;
+      else if (tp)
+        ++top[bin];
+      else if (bs)
+        ++base[bin];
+      else
+        ++interior[bin];
+    }
+    if (rho > 0) {
+      vr += (c.v.x() * c.x.x() + c.v.y() * c.x.y()) / rho;
+      vt += (-c.v.x() * c.x.y() + c.v.y() * c.x.x()) / rho;
+    }
+    vz += c.v.z();
+  }
+  std::printf("at %.3f s: exited %d, inside %d: corner (side wall + top) %d, side wall %d, grid/barrel %d\n",
+              tr.time(), exited, inside, corner, side, grid_barrel);
+  const char* names[3] = {"top", "base", "interior"};
+  const int* counts[3] = {top, base, interior};
+  for (int k = 0; k < 3; ++k) {
+    std::printf("  %-8s by radius (mm bins 0-1 .. 9-10):", names[k]);
+    for (int b = 0; b < 10; ++b) std::printf(" %d", counts[k][b]);
+    std::printf("\n");
+  }
+  if (inside > 0)
+    std::printf("  mean velocity of those inside: tangential %.2f, radial %.3f, axial %.3f m/s\n",
+                vt / inside, vr / inside, vz / inside);
+  std::printf("  carrier-carrier collisions %zu, wall impacts %zu\n",
+              static_cast<std::size_t>(std::count_if(tr.log().impacts.begin(), tr.log().impacts.end(),
+                                                     [](const auto& e) { return e.with_carrier; })) /
+                  2,
+              static_cast<std::size_t>(std::count_if(tr.log().impacts.begin(), tr.log().impacts.end(),
+                                                     [](const auto& e) { return !e.with_carrier; })));
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   int carriers = 1000, repeat = 3;
   double v = 40, end = 1.5;
   std::string model = "impulse";
-  bool pairs = true;
+  bool pairs = true, show_where = false;
   int seed = 1;
   Json extra = Json::object();
   for (int i = 1; i < argc; ++i) {
@@ -45,6 +110,8 @@ int main(int argc, char** argv) {
       seed = std::atoi(next());
     else if (a == "--params")
       extra = Json::parse(next());
+    else if (a == "--where")
+      show_where = true;
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
@@ -57,6 +124,10 @@ int main(int argc, char** argv) {
             {"collision", {{"model", model}, {"carrier_carrier", pairs}}}};
   p.merge_patch(extra);
   const auto cfg = inhaler::config_from_params(p);
+  if (show_where) {
+    where(cfg);
+    return 0;
+  }
   std::vector<double> wall, cpu;
   for (int r = 0; r < repeat; ++r) {
     const auto w0 = std::chrono::steady_clock::now();

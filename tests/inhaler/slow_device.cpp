@@ -106,8 +106,11 @@ TEST(InhalerDevice, OneAndTwoThousandCarriersAgree) {
   const double d = std::abs(mean(b[key]) - mean(a[key]));
   std::printf("mean impact velocity: difference %.3f m/s, tolerance (3 carrier-level SE bound) %.3f m/s\n", d,
               tol);
-  std::printf("2000 carriers: exit fraction %.3f, wall/carrier energy %.1f\n", exit_fraction(b),
-              b["energy_wall_to_carrier"].get<double>());
+  std::printf(
+      "carrier-carrier collisions: %zu for 1000 carriers, %zu for 2000; 2000 carriers: exit fraction %.3f, "
+      "wall/carrier energy %.1f\n",
+      a["carrier_impacts"].get<std::size_t>(), b["carrier_impacts"].get<std::size_t>(), exit_fraction(b),
+      b["energy_wall_to_carrier"].get<double>());
   EXPECT_GE(exit_fraction(b), 0.9);
   EXPECT_LT(d, tol);
 }
