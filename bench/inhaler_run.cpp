@@ -154,6 +154,6 @@ int main(int argc, char** argv) {
   std::sort(cpu.begin(), cpu.end());
   std::printf("median of %d: wall %.2f s, cpu %.2f s (%d carriers, %.0f m/s, %.2f s device time, %s%s)\n",
               repeat, wall[wall.size() / 2], cpu[cpu.size() / 2], carriers, v, end, model.c_str(),
-              pairs ? ", carrier-carrier on" : ", carrier-carrier off");
+              cfg.carrier_carrier ? ", carrier-carrier on" : ", carrier-carrier off");
   return 0;
 }
