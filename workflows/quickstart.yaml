@@ -7,11 +7,11 @@
 campaign: quickstart
 store: ../results/quickstart.sqlite
 description: Small end-to-end campaign (reduced drug count for speed).
-# KNOWN LIMIT (issue 3): above about 2 m/s a drug particle caught between the carrier and the wall is squeezed
-# beyond the guard's overlap limit and the impact stops with a clear "guard: overlap ... with wall" diagnostic
-# (there is no pinch model yet). The quickstart therefore samples 0.5-3 m/s and lets the surface fit use the
-# impacts that finished (min_inputs); inhaler impacts faster than the sampled range are clamped to the domain edge
-# and counted in the dispersion view's n_out_of_domain column.
+# Fidelity: reduced drug count (200 of 2,000) and the reduced-modulus profile (E = 1e8 Pa, ~6x fewer steps than
+# the default physical profile), so the whole campaign takes a few minutes on 2 cores. Drugs pinched between the
+# carrier and the wall are embedded in the wall (the pinch rule, docs/physics-stage1.md). Inhaler impacts outside
+# the sampled velocities and angles are clamped to the domain edge and counted in the dispersion view's
+# n_out_of_domain column; impacts slower than the threshold release nothing (docs/surfaces.md).
 tasks:
   impact:
     stage: impact
@@ -20,15 +20,16 @@ tasks:
       drug: {material: mannitol, diameter: 2 um}
       shear_velocity: 20 m/s
       drug_fraction_scale: 0.1        # 200 of the 2,000 drug particles: fast, noisier fractions
+      stiffness: reduced
     sweep:
-      velocity: [0.5 m/s, 1 m/s, 2 m/s, 3 m/s]   # see the note above: faster impacts stop on the pinch guard
+      velocity: [1 m/s, 4 m/s, 8 m/s, 16 m/s]
       angle: [15 deg, 45 deg, 90 deg]
       orientation: [0]
   surface:
     stage: surface
     needs: impact
     group_by: carrier.diameter
-    min_inputs: 6                     # fit with the impacts that finished (see the note above)
+    min_inputs: 9                     # fit even if up to 3 of the 12 impacts fail (each failure is reported)
   inhaler:
     stage: inhaler
     params:

@@ -91,6 +91,16 @@ TEST(HardCases, CreatedOverlappingGivesDiagnostic) {
   }
 }
 
+TEST(HardCases, FiftyMetresPerSecond) {
+  Json p = small_impact(50, 45, 0);
+  p["end_window"] = 5e-6;
+  p["max_time"] = 40e-6;
+  const auto o = run(p);
+  expect_consistent(o);
+  EXPECT_GT(o.first_contact, 0);
+  EXPECT_GT(o.embedded, 0);  // at 50 m/s the reduced-modulus carrier pinches the drugs under it
+}
+
 TEST(HardCases, JkrImpactStaysFinite) {
   Json p = small_impact(2, 45, 1);
   p["effects"] = {"jkr", "damping", "mindlin", "rolling", "drag", "gravity"};
