@@ -50,6 +50,32 @@ NodeP Schema::preset(const std::string& block, const std::string& name) const {
   return n;
 }
 
+NodeP Schema::filtered(const NodeP& n, const std::string& group) const {
+  if (!n || !n->is_map() || spec_->open_params) return n;
+  auto out = std::make_shared<Node>(*n);
+  out->map.clear();
+  for (const Entry& e : n->map) {
+    const std::string path = group.empty() ? e.key : group + "." + e.key;
+    if (e.key == "material" || e.key == "use" || find(path) >= 0 || inside_object(path)) {
+      out->map.push_back(e);
+    } else if (is_group(path)) {
+      Entry f = e;
+      f.value = filtered(e.value, path);
+      out->map.push_back(std::move(f));
+    }
+    // else: a property this stage does not take at `group`; dropped
+  }
+  return out;
+}
+
+NodeP Schema::preset_at(const std::string& block, const std::string& name, const std::string& group) const {
+  const std::string k = block + '\n' + name + '\n' + group;
+  if (auto it = presets_at_.find(k); it != presets_at_.end()) return it->second;
+  NodeP n = filtered(preset(block, name), group);
+  presets_at_.emplace(k, n);
+  return n;
+}
+
 int Schema::find(const std::string& path) const {
   auto it = index_.find(path);
   return it == index_.end() ? -1 : it->second;
@@ -502,7 +528,9 @@ class Canonicalizer {
     NodeP found;
     if (block && block->is_map())
       if (const Entry* e = block->find(*name)) found = e->value;
-    if (!found) found = schema_.preset(preset_key, *name);
+    // A built-in preset brings only what the stage declares where it is used; a workflow's own `materials:`
+    // and `sets:` entries are written by the user, and an undeclared key there is still an error.
+    if (!found) found = schema_.preset_at(preset_key, *name, group);
     if (!found) {
       std::vector<std::string> names;
       if (block && block->is_map())

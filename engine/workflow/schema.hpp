@@ -37,6 +37,11 @@ class Schema {
   // A stage preset as a tree, built once ("materials" or "sets", name); null if the stage has none of that
   // name.
   NodeP preset(const std::string& block, const std::string& name) const;
+  // The same preset applied at `group` ("wall", "" for the top level): only the keys this schema can take
+  // there (declared parameters, groups, values inside Object parameters, `material`/`use` chains; everything
+  // for open params). A built-in material describes a substance, and a stage may need only some of its
+  // properties (the impact stage's wall has no density). Cached.
+  NodeP preset_at(const std::string& block, const std::string& name, const std::string& group) const;
 
  private:
   const StageSpec* spec_;
@@ -45,6 +50,8 @@ class Schema {
   std::vector<std::string> paths_;
   std::vector<Json> defaults_;
   mutable std::unordered_map<std::string, NodeP> presets_;
+  mutable std::unordered_map<std::string, NodeP> presets_at_;
+  NodeP filtered(const NodeP& n, const std::string& group) const;
 };
 
 // The named parameter sets of a workflow: its `materials:` and `sets:` blocks (mappings of name -> mapping),

@@ -53,3 +53,44 @@ TEST(CanonicalParams, ProblemsCarryThePrefixAndLocation) {
   EXPECT_EQ(p[1].line, 4);
   EXPECT_EQ(p[1].column, 3);
 }
+
+// A built-in material brings only the properties the stage declares where it is used: the fake impact stage's
+// `drug` group has a diameter but no density or modulus, so `drug: {material: lactose}` takes nothing from it
+// (as the real impact stage's `wall: {material: wall}` must not bring the preset's density).
+TEST(CanonicalParams, BuiltInPresetAppliesOnlyDeclaredKeys) {
+  std::vector<Diagnostic> p;
+  const Json a = canon("{velocity: 5, carrier: {diameter: 100 um}, drug: {material: lactose}}", p);
+  ASSERT_TRUE(p.empty()) << p[0].format();
+  EXPECT_EQ(a["drug"], (Json{{"diameter", 2e-6}}));
+  // where the keys are declared, the same preset still applies them
+  const Json b = canon("{velocity: 5, carrier: {diameter: 100 um, material: lactose}}", p);
+  ASSERT_TRUE(p.empty()) << p[0].format();
+  EXPECT_EQ(b["carrier"]["density"], 1590.0);
+  EXPECT_EQ(b["carrier"]["youngs_modulus"], 4e9);
+  // at the top level (no density there either) it brings nothing and is no error
+  const Json c = canon("{material: mannitol, velocity: 5, carrier: {diameter: 100 um}}", p);
+  ASSERT_TRUE(p.empty()) << p[0].format();
+  EXPECT_FALSE(c.contains("density"));
+  EXPECT_FALSE(c.contains("material"));
+}
+
+TEST(CanonicalParams, UndeclaredKeysWrittenByTheUserStayErrors) {
+  std::vector<Diagnostic> p;
+  // explicitly next to the preset
+  canon("{velocity: 5, carrier: {diameter: 100 um}, drug: {material: lactose, density: 1500}}", p);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0].path, "params.drug.density");
+  EXPECT_NE(p[0].message.find("unknown parameter 'drug.density'"), std::string::npos) << p[0].message;
+  // in a material of the workflow's own `materials:` block (written by the user, so not filtered)
+  p.clear();
+  const Json named = {{"materials", {{"dense", {{"density", 1700}}}}}};
+  canon("{velocity: 5, carrier: {diameter: 100 um}, drug: {material: dense}}", p, named);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].message.find("unknown parameter 'drug.density'"), std::string::npos) << p[0].message;
+  // a workflow material that starts from a built-in one: the built-in part is filtered, the rest is not
+  p.clear();
+  const Json chained = {{"materials", {{"coarse", {{"material", "lactose"}, {"diameter", "5 um"}}}}}};
+  const Json d = canon("{velocity: 5, carrier: {diameter: 100 um}, drug: {material: coarse}}", p, chained);
+  ASSERT_TRUE(p.empty()) << p[0].format();
+  EXPECT_EQ(d["drug"], (Json{{"diameter", 5e-6}}));
+}
