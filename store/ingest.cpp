@@ -242,6 +242,9 @@ void Store::ingest(std::vector<FinishedTask>& batch) {
   impl_->require_coordinator("ingest");
   if (batch.empty()) return;
   auto& db = *impl_->db;
+  // The write transaction opens first: the validation reads below then run inside it (one read snapshot, no
+  // per-statement locking of the WAL index) and nothing is written before every task passed.
+  sql::Transaction txn(db);
   // 1. Validate everything before writing anything.
   std::vector<Checked> checked(batch.size());
   std::set<std::string> keys;
@@ -251,8 +254,7 @@ void Store::ingest(std::vector<FinishedTask>& batch) {
     auto problem = check_task(db, impl_->registry, batch[i], &checked[i]);
     if (!problem.empty()) throw StoreError("ingest refused (nothing written): " + problem);
   }
-  // 2. One transaction; artefacts moved inside it and moved back if anything fails.
-  sql::Transaction txn(db);
+  // 2. The same transaction; artefacts moved inside it and moved back if anything fails.
   ArtefactMoves moves(artefact_root());
   const double now = now_unix();
   for (std::size_t i = 0; i < batch.size(); ++i) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <unordered_map>
 
 #include "store/store_impl.hpp"
 
@@ -66,7 +67,14 @@ std::unique_ptr<Store> Store::open(const std::string& path, Mode mode, const Sta
       if (jm != "wal")
         throw StoreError("store " + path + ": cannot switch to WAL mode (journal_mode is '" + jm + "')");
     }
-    db.exec("PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON");
+    // synchronous = NORMAL: in WAL mode a commit does not fsync (a machine crash may lose the last commits,
+    // never corrupt the file; lost tasks run again), only checkpoints do. A 16 MB page cache holds the
+    // indexes a 100,000-task campaign touches (task keys are random, so every batch touches most index
+    // pages), and a checkpoint every 4,000 WAL pages (16 MB) instead of 1,000 halves the fsyncs of a large
+    // run.
+    db.exec(
+        "PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON; PRAGMA cache_size = -16000; "
+        "PRAGMA wal_autocheckpoint = 4000");
     migrate(db);
     if (registry) refresh_stage_schema(db, *registry);
     fs::create_directories(path + ".artefacts", ec);
@@ -118,39 +126,58 @@ void Store::register_campaign(const Workflow& wf) {
     q->bind(1, wf.campaign).bind(2, file).bind(3, now);
     q->run();
   }
+  // Membership is the workflow's current task list: a task dropped from the file is no longer referenced (and
+  // becomes collectable by gc unless another campaign or task needs it). A run of an unchanged workflow (a
+  // resume) finds every member in place and writes nothing: rows are compared, not rewritten. A key's task
+  // row and its task_input edges never change (the key is a hash of them), so only new members insert them.
+  std::unordered_map<std::string, std::string> members;  // key -> name '\x1f' labels, as stored
   {
-    // Membership is the workflow's current task list: a task dropped from the file is no longer referenced
-    // (and becomes collectable by gc unless another campaign or task needs it).
-    auto q = db.use("DELETE FROM campaign_task WHERE campaign = ?");
+    auto q = db.use("SELECT key, name || char(31) || labels FROM campaign_task WHERE campaign = ?");
     q->bind(1, wf.campaign);
-    q->run();
+    while (q->step()) members.emplace(q->text(0), q->text(1));
   }
   auto ins_task = db.use(
       "INSERT INTO task(key, stage, version, params, created) VALUES (?, ?, ?, ?, ?) ON CONFLICT(key) DO "
       "NOTHING");
-  auto ins_member = db.use("INSERT INTO campaign_task(campaign, key, name, labels) VALUES (?, ?, ?, ?)");
+  auto ins_member = db.use(
+      "INSERT INTO campaign_task(campaign, key, name, labels) VALUES (?1, ?2, ?3, ?4) ON CONFLICT(campaign, "
+      "key) DO UPDATE SET name = excluded.name, labels = excluded.labels");
   auto ins_input = db.use(
       "INSERT INTO task_input(key, ordinal, upstream_key, name) VALUES (?, ?, ?, ?) ON CONFLICT DO NOTHING");
+  auto del_member = db.use("DELETE FROM campaign_task WHERE campaign = ? AND key = ?");
+  // Upstream first (wf.tasks is topologically ordered), so every task_input edge finds its upstream row.
+  std::string labels;
   for (const auto& t : wf.tasks) {
-    ins_task->bind(1, t.key).bind(2, t.stage).bind(3, t.version).bind(4, t.params.dump()).bind(5, now);
-    ins_task->run();
-    ins_task->reset();
-  }
-  for (const auto& t : wf.tasks) {
-    ins_member->bind(1, wf.campaign)
-        .bind(2, t.key)
-        .bind(3, t.name)
-        .bind(4, t.labels.is_null() ? std::string("{}") : t.labels.dump());
+    labels = t.labels.is_null() ? std::string("{}") : t.labels.dump();
+    auto it = members.find(t.key);
+    const bool known = it != members.end();
+    if (known) {
+      const bool same = it->second.size() == t.name.size() + 1 + labels.size() &&
+                        it->second.compare(0, t.name.size(), t.name) == 0 &&
+                        it->second.compare(t.name.size() + 1, std::string::npos, labels) == 0;
+      members.erase(it);
+      if (same) continue;
+    } else {
+      ins_task->bind(1, t.key).bind(2, t.stage).bind(3, t.version).bind(4, t.params.dump()).bind(5, now);
+      ins_task->run();
+      ins_task->reset();
+      for (std::size_t i = 0; i < t.upstream.size(); ++i) {
+        ins_input->bind(1, t.key)
+            .bind(2, std::int64_t(i))
+            .bind(3, t.upstream[i])
+            .bind(4, i < t.upstream_names.size() ? t.upstream_names[i] : std::string());
+        ins_input->run();
+        ins_input->reset();
+      }
+    }
+    ins_member->bind(1, wf.campaign).bind(2, t.key).bind(3, t.name).bind(4, labels);
     ins_member->run();
     ins_member->reset();
-    for (std::size_t i = 0; i < t.upstream.size(); ++i) {
-      ins_input->bind(1, t.key)
-          .bind(2, std::int64_t(i))
-          .bind(3, t.upstream[i])
-          .bind(4, i < t.upstream_names.size() ? t.upstream_names[i] : std::string());
-      ins_input->run();
-      ins_input->reset();
-    }
+  }
+  for (const auto& [key, h] : members) {  // no longer in the workflow
+    del_member->bind(1, wf.campaign).bind(2, key);
+    del_member->run();
+    del_member->reset();
   }
   txn.commit();
 }
@@ -324,16 +351,22 @@ std::optional<StoredResult> Store::load(const std::string& key) {
 std::vector<StageCounts> Store::status(const std::string& campaign) {
   auto& db = *impl_->db;
   // Latest attempt per task decides running/failed; lost and cancelled attempts are re-run by the next
-  // `dpiflow run`, so their tasks count as pending. Stages in pipeline order (first registration).
+  // `dpiflow run`, so their tasks count as pending. A stored result is `done` if its ok attempt started at or
+  // after the campaign's last_run (set when `dpiflow run` starts), else `cached`. Stages in pipeline order
+  // (first registration).
   auto q = db.use(R"sql(
-WITH ks AS (SELECT key, min(rowid) AS ord FROM campaign_task WHERE ?1 = '' OR campaign = ?1 GROUP BY key),
+WITH ks AS (SELECT ct.key, min(ct.rowid) AS ord, max(c.last_run) AS last_run
+            FROM campaign_task ct JOIN campaign c ON c.name = ct.campaign
+            WHERE ?1 = '' OR ct.campaign = ?1 GROUP BY ct.key),
 last AS (SELECT key, max(id) AS id FROM attempt WHERE key IN (SELECT key FROM ks) GROUP BY key)
 SELECT task.stage, count(*),
-       sum(result.key IS NOT NULL),
+       sum(result.key IS NOT NULL AND coalesce(ok.start, result.created) >= ks.last_run),
+       sum(result.key IS NOT NULL AND coalesce(ok.start, result.created) < ks.last_run),
        sum(result.key IS NULL AND attempt.status = 'running'),
        sum(result.key IS NULL AND attempt.status IN ('failed', 'timeout'))
 FROM ks JOIN task ON task.key = ks.key
 LEFT JOIN result ON result.key = ks.key
+LEFT JOIN attempt ok ON ok.id = result.attempt
 LEFT JOIN last ON last.key = ks.key
 LEFT JOIN attempt ON attempt.id = last.id
 GROUP BY task.stage ORDER BY min(ks.ord))sql");
@@ -344,9 +377,10 @@ GROUP BY task.stage ORDER BY min(ks.ord))sql");
     c.stage = q->text(0);
     c.total = int(q->integer(1));
     c.done = int(q->integer(2));
-    c.running = int(q->integer(3));
-    c.failed = int(q->integer(4));
-    c.pending = c.total - c.done - c.running - c.failed;
+    c.cached = int(q->integer(3));
+    c.running = int(q->integer(4));
+    c.failed = int(q->integer(5));
+    c.pending = c.total - c.done - c.cached - c.running - c.failed;
     out.push_back(c);
   }
   return out;

@@ -4,8 +4,8 @@
 // attempt, result (key -> JSON), one typed table per TableSpec the stages declare, and one view per ViewSpec.
 // WAL mode, STRICT tables, foreign keys on, prepared statements only, migrations by PRAGMA user_version.
 //
-// THIS HEADER IS THE CONTRACT between the store and the scheduler. The store's owner may add to it; changing a
-// signature means telling the scheduler's owner.
+// THIS HEADER IS THE CONTRACT between the store and the scheduler. The store's owner may add to it; changing
+// a signature means telling the scheduler's owner.
 #pragma once
 #include <cstdint>
 #include <map>
@@ -41,11 +41,11 @@ const char* to_string(AttemptStatus s);
 struct AttemptInfo {
   std::string executor;  // local, inline, slurm
   std::string host;
-  std::string job_id;    // pid or Slurm job id, "" if none
+  std::string job_id;  // pid or Slurm job id, "" if none
   double start_unix = 0;
   double end_unix = 0;
   AttemptStatus status = AttemptStatus::Running;
-  std::string error;     // message; for a crash, exit status and the tail of stderr
+  std::string error;  // message; for a crash, exit status and the tail of stderr
   double wall_s = 0;
   double cpu_s = 0;
   double peak_rss_mb = 0;
@@ -57,9 +57,10 @@ struct AttemptInfo {
 struct FinishedTask {
   std::string key;
   std::int64_t attempt = 0;  // from begin_attempt
-  StageOutput output;        // validated by the store against the stage's TableSpecs (unknown table/column: error)
-  AttemptInfo info;          // status Ok
-  std::string artefact_src;  // directory written by the worker; moved into the store's artefact area ("" = none)
+  StageOutput output;  // validated by the store against the stage's TableSpecs (unknown table/column: error)
+  AttemptInfo info;    // status Ok
+  std::string
+      artefact_src;  // directory written by the worker; moved into the store's artefact area ("" = none)
 };
 
 struct LostAttempt {
@@ -75,9 +76,14 @@ struct StoredResult {
   std::string artefact_dir;  // "" if none
 };
 
+// Per stage, a partition of its tasks: total = done + cached + running + failed + pending (docs/cli.md).
+// done: a result is stored and its ok attempt started during the campaign's latest `dpiflow run` (the one
+// running now, or the last one); cached: a result is stored that was computed before it (by an earlier run
+// or by another campaign sharing the store). Without a campaign, the latest run of any campaign holding the
+// task decides.
 struct StageCounts {
   std::string stage;
-  int total = 0, done = 0, running = 0, failed = 0, pending = 0;
+  int total = 0, done = 0, cached = 0, running = 0, failed = 0, pending = 0;
 };
 
 // What `gc` removed (or would remove, with dry_run).
@@ -94,10 +100,12 @@ int schema_version();
 class Store {
  public:
   enum class Mode { Coordinator, ReadOnly };
-  // Coordinator: create the file if missing, take the exclusive coordinator lock (StoreBusy if held), migrate,
-  // create/refresh the typed tables and views of every stage in `registry`. ReadOnly: open an existing store with
-  // a read-only connection (SQLITE_OPEN_READONLY + PRAGMA query_only); works while a coordinator runs.
-  static std::unique_ptr<Store> open(const std::string& path, Mode mode, const StageRegistry* registry = nullptr);
+  // Coordinator: create the file if missing, take the exclusive coordinator lock (StoreBusy if held),
+  // migrate, create/refresh the typed tables and views of every stage in `registry`. ReadOnly: open an
+  // existing store with a read-only connection (SQLITE_OPEN_READONLY + PRAGMA query_only); works while a
+  // coordinator runs.
+  static std::unique_ptr<Store> open(const std::string& path, Mode mode,
+                                     const StageRegistry* registry = nullptr);
   ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
@@ -122,11 +130,12 @@ class Store {
   // The check ingest applies to one task, without writing: "" if it would be accepted, else the reason. Lets
   // the scheduler find the bad task of a refused batch and ingest the others.
   std::string validate(const FinishedTask& task);
-  // Attempts left Running by a coordinator that died: mark them Lost and return them (for spool reconciliation).
+  // Attempts left Running by a coordinator that died: mark them Lost and return them (for spool
+  // reconciliation).
   std::vector<LostAttempt> close_lost_attempts();
 
   // ---- reading (both modes) ------------------------------------------------------------------------------
-  std::optional<StoredResult> load(const std::string& key);  // nullopt if no result
+  std::optional<StoredResult> load(const std::string& key);      // nullopt if no result
   std::vector<StageCounts> status(const std::string& campaign);  // "" = all campaigns
   // Median wall seconds of ok attempts of a stage (for `plan` estimates); nullopt if none.
   std::optional<double> median_wall_s(const std::string& stage);

@@ -1,7 +1,9 @@
 // `dpiflow plan WF.yaml`: what a run would do, without running anything (also `run --dry-run`).
 #include <filesystem>
 #include <iostream>
+#include <string_view>
 #include <thread>
+#include <unordered_set>
 
 #include "engine/cli/run_options.hpp"
 #include "engine/run/plan.hpp"
@@ -16,13 +18,15 @@ std::size_t jobs_or_cores(int jobs) {
 
 std::set<std::string> checked_rerun(const RunOptions& o, const Workflow& wf, const StageRegistry& registry) {
   std::set<std::string> names;
+  // The distinct task and stage names (a handful), without sorting two strings per task.
   std::vector<std::string> known;
-  for (const auto& t : wf.tasks) {
-    known.push_back(t.name);
-    known.push_back(t.stage);
+  {
+    std::unordered_set<std::string_view> seen;
+    for (const auto& t : wf.tasks)
+      for (const std::string* s : {&t.name, &t.stage})
+        if (seen.insert(*s).second) known.push_back(*s);
   }
   std::sort(known.begin(), known.end());
-  known.erase(std::unique(known.begin(), known.end()), known.end());
   std::vector<Diagnostic> problems;
   for (const auto& r : o.rerun) {
     if (std::binary_search(known.begin(), known.end(), r)) {

@@ -1,5 +1,5 @@
-// `dpiflow status [CAMPAIGN]`: per stage done / running / failed / pending (a read-only open: works during a
-// run).
+// `dpiflow status [CAMPAIGN]`: per stage done / cached / running / failed / pending (a read-only open: works
+// during a run). The definitions are in docs/cli.md.
 #include <iostream>
 
 #include "engine/cli/commands.hpp"
@@ -13,8 +13,8 @@ namespace dpiflow::cli {
 namespace {
 
 CommandRegistrar reg("status", 40, [](CLI::App& app, AppContext&) {
-  auto* sub =
-      app.add_subcommand("status", "Per stage: done, running, failed and pending tasks (works during a run)");
+  auto* sub = app.add_subcommand(
+      "status", "Per stage: done, cached, running, failed and pending tasks (works during a run)");
   auto campaign = std::make_shared<std::string>();
   auto format = std::make_shared<std::string>("table");
   auto store = add_store_option(sub);
@@ -39,17 +39,21 @@ CommandRegistrar reg("status", 40, [](CLI::App& app, AppContext&) {
       }
       auto s = store::Store::open(path, store::Store::Mode::ReadOnly);
       store::Table t;
-      t.columns = {"stage", "total", "done", "running", "failed", "pending"};
-      int tot[5] = {0, 0, 0, 0, 0};
+      t.columns = {"stage", "total", "done", "cached", "running", "failed", "pending"};
+      int tot[6] = {0, 0, 0, 0, 0, 0};
       for (const auto& c : s->status(name)) {
-        t.rows.push_back(
-            {Json(c.stage), Json(c.total), Json(c.done), Json(c.running), Json(c.failed), Json(c.pending)});
-        int v[5] = {c.total, c.done, c.running, c.failed, c.pending};
-        for (int i = 0; i < 5; ++i) tot[i] += v[i];
+        const int v[6] = {c.total, c.done, c.cached, c.running, c.failed, c.pending};
+        std::vector<Json> row{Json(c.stage)};
+        for (int i = 0; i < 6; ++i) {
+          row.push_back(Json(v[i]));
+          tot[i] += v[i];
+        }
+        t.rows.push_back(std::move(row));
       }
       if (fmt == store::Format::Table) {
-        t.rows.push_back(
-            {Json("(all)"), Json(tot[0]), Json(tot[1]), Json(tot[2]), Json(tot[3]), Json(tot[4])});
+        std::vector<Json> row{Json("(all)")};
+        for (int v : tot) row.push_back(Json(v));
+        t.rows.push_back(std::move(row));
         auto holder = store::CoordinatorLock::holder(path + ".lock");
         std::cout << "store " << path << (name.empty() ? "" : ", campaign " + name) << "\n";
         if (!holder.empty()) std::cout << "running: " << holder << "\n";

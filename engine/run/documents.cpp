@@ -175,7 +175,7 @@ static void write_all(int fd, const char* data, std::size_t n, const std::string
   }
 }
 
-void write_file_atomic(const std::string& path, const std::string& text) {
+void write_file_atomic(const std::string& path, const std::string& text, bool durable) {
   const std::string tmp = path + ".tmp";
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot create " + tmp + ": " + std::strerror(errno));
@@ -184,7 +184,8 @@ void write_file_atomic(const std::string& path, const std::string& text) {
     const std::size_t chunk = 1 << 16;
     for (std::size_t off = 0; off < text.size(); off += chunk)
       write_all(fd, text.data() + off, std::min(chunk, text.size() - off), tmp);
-    if (::fsync(fd) != 0) throw std::runtime_error("cannot fsync " + tmp + ": " + std::strerror(errno));
+    if (durable && ::fsync(fd) != 0)
+      throw std::runtime_error("cannot fsync " + tmp + ": " + std::strerror(errno));
   } catch (...) {
     ::close(fd);
     ::unlink(tmp.c_str());
@@ -193,6 +194,7 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   ::close(fd);
   if (::rename(tmp.c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot rename " + tmp + ": " + std::strerror(errno));
+  if (!durable) return;
   const std::string dir = fs::path(path).parent_path().string();
   int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {

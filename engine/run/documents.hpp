@@ -44,9 +44,11 @@ Json result_to_json(const ResultFile& r);
 std::optional<ResultFile> read_result_file(const std::string& path, const std::string& key,
                                            std::int64_t attempt, std::string* why = nullptr);
 
-// Write `text` to `path` atomically: `path`.tmp, fsync, rename, fsync the directory. A reader sees the whole
-// file or none. Throws std::runtime_error on failure.
-void write_file_atomic(const std::string& path, const std::string& text);
+// Write `text` to `path` atomically: `path`.tmp, rename (with `durable`: fsync the file before the rename and
+// the directory after it). A reader sees the whole file or none, also when the writer is killed mid-write;
+// only a crash of the machine can lose a file written without `durable` (or leave it empty: readers
+// validate). Throws std::runtime_error on failure.
+void write_file_atomic(const std::string& path, const std::string& text, bool durable = true);
 std::string read_file(const std::string& path);  // throws std::runtime_error naming the file
 // The last `max_bytes` of a file (a task's stderr), starting at a line boundary; "" if none.
 std::string file_tail(const std::string& path, std::size_t max_bytes = 2000);

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include "engine/run/signals.hpp"
 #include "engine/run/worker.hpp"
 
 namespace dpiflow::run {
@@ -14,7 +15,7 @@ std::vector<Event> InlineExecutor::poll(double /*wait_s*/) {
   std::vector<Event> events;
   events.reserve(queue_.size());
   static const std::string pid = std::to_string(::getpid());
-  while (!queue_.empty()) {
+  while (!queue_.empty() && !stop_requested()) {  // the rest stays queued (cancel_all) when the run stops
     Job job = std::move(queue_.front());
     queue_.pop_front();
     ResultFile r = run_stage_attempt(*job.spec, job.input, job.attempt, false);

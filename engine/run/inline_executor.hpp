@@ -10,7 +10,7 @@ namespace dpiflow::run {
 
 class InlineExecutor : public Executor {
  public:
-  explicit InlineExecutor(std::size_t queue_limit = 256) : limit_(queue_limit) {}
+  explicit InlineExecutor(std::size_t queue_limit = 1000) : limit_(queue_limit) {}
   std::string name() const override { return "inline"; }
   std::size_t free_slots() const override { return queue_.size() >= limit_ ? 0 : limit_ - queue_.size(); }
   void submit(std::vector<Job> batch) override;

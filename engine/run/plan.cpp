@@ -139,7 +139,7 @@ Plan make_plan(const Workflow& wf, PlanSource& src, const PlanOptions& opt) {
       } else if (!opt.verbose && ++examined[t.name] * sc.tasks.size() > opt.max_comparisons) {
         shortr = pt.reason = "not examined (many tasks: use --verbose)";
       } else {
-        const Flat mine = flat(t.params);
+        const Flat mine = flat(t.params.json());
         std::size_t best = SIZE_MAX, best_d = SIZE_MAX;
         std::vector<std::string> best_paths;
         for (std::size_t s = 0; s < sc.tasks.size(); ++s) {

@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 #include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "store/store.hpp"
@@ -16,6 +17,14 @@ class RunStore {
   virtual std::string spool_dir() const = 0;
   virtual std::unordered_set<std::string> done_keys(const std::vector<std::string>& keys) = 0;
   virtual std::int64_t begin_attempt(const std::string& key, const store::AttemptInfo& info) = 0;
+  // Many at once (the real store: one transaction); ids in input order.
+  virtual std::vector<std::int64_t> begin_attempts(
+      const std::vector<std::pair<std::string, store::AttemptInfo>>& starts) {
+    std::vector<std::int64_t> ids;
+    ids.reserve(starts.size());
+    for (const auto& [key, info] : starts) ids.push_back(begin_attempt(key, info));
+    return ids;
+  }
   virtual void end_attempt(std::int64_t attempt, const store::AttemptInfo& info) = 0;
   virtual void ingest(std::vector<store::FinishedTask>& batch) = 0;
   virtual std::vector<store::LostAttempt> close_lost_attempts() = 0;

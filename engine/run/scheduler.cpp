@@ -412,7 +412,7 @@ RunSummary Scheduler::run() {
     job.timeout_s = t.policy.timeout_s;
     job.input.stage = t.stage;
     job.input.key = t.key;
-    job.input.params = t.params;
+    job.input.params = t.params.json();
     for (std::size_t u = 0; u < t.upstream.size(); ++u) {
       auto j = up_idx[i][u];
       if (j != UINT32_MAX && (state[j].st == St::Failed || state[j].st == St::Skipped)) continue;
@@ -432,10 +432,13 @@ RunSummary Scheduler::run() {
     return job;
   };
 
+  // Ready tasks to their executors; their attempts begin in one store transaction per executor batch.
   auto submit_ready = [&]() {
     for (std::size_t e = 0; e < execs.size(); ++e) {
       const bool pool = exec_names[e] != "inline";
       std::vector<Job> jobs;
+      std::vector<std::uint32_t> idx;
+      std::vector<std::pair<std::string, store::AttemptInfo>> starts;
       while (!ready[e].empty() && execs[e]->free_slots() > jobs.size()) {
         if (pool && n_running + jobs.size() >= opt_.jobs) break;
         auto i = ready[e].front();
@@ -447,8 +450,16 @@ RunSummary Scheduler::run() {
         state[i].start_unix = now_unix();
         store::AttemptInfo info = base_info(i, store::AttemptStatus::Running);
         info.end_unix = 0;
-        Job job = build_job(i);
-        state[i].attempt = job.attempt = store_.begin_attempt(job.key, info);
+        starts.emplace_back(wf_.tasks[i].key, std::move(info));
+        jobs.push_back(build_job(i));
+        idx.push_back(i);
+      }
+      if (jobs.empty()) continue;
+      const auto ids = store_.begin_attempts(starts);
+      for (std::size_t b = 0; b < jobs.size(); ++b) {
+        const auto i = idx[b];
+        Job& job = jobs[b];
+        state[i].attempt = job.attempt = ids[b];
         ++state[i].attempts;
         if (pool) {
           SpoolPaths p = spool_paths(spool, job.key, job.attempt);
@@ -458,10 +469,9 @@ RunSummary Scheduler::run() {
         }
         state[i].st = St::Running;
         running_idx.emplace(job.key, i);
-        jobs.push_back(std::move(job));
       }
       n_running += jobs.size();
-      if (!jobs.empty()) execs[e]->submit(std::move(jobs));
+      execs[e]->submit(std::move(jobs));
     }
   };
 

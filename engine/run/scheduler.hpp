@@ -23,7 +23,7 @@ struct SchedulerOptions {
   std::size_t jobs = 0;         // concurrent tasks of the local pool; 0 = number of cores
   std::set<std::string> rerun;  // stage or task names to recompute although cached (and their dependents)
   ProgressMode progress = ProgressMode::Auto;
-  std::size_t ingest_batch = 100;   // finished tasks per store transaction, at most
+  std::size_t ingest_batch = 1000;  // finished tasks per store transaction, at most
   double ingest_interval_s = 0.05;  // ... or this long after the first of the batch finished
   std::string host;                 // "" = gethostname()
 };

@@ -15,6 +15,10 @@ class SqliteRunStore : public RunStore {
   std::int64_t begin_attempt(const std::string& key, const store::AttemptInfo& info) override {
     return s_.begin_attempt(key, info);
   }
+  std::vector<std::int64_t> begin_attempts(
+      const std::vector<std::pair<std::string, store::AttemptInfo>>& starts) override {
+    return s_.begin_attempts(starts);
+  }
   void end_attempt(std::int64_t attempt, const store::AttemptInfo& info) override {
     s_.end_attempt(attempt, info);
   }

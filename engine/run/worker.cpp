@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 
@@ -20,6 +21,14 @@ double cpu_seconds() {
   ::getrusage(RUSAGE_CHILDREN, &kids);
   auto sec = [](const timeval& t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
   return sec(self.ru_utime) + sec(self.ru_stime) + sec(kids.ru_utime) + sec(kids.ru_stime);
+}
+
+// CPU seconds of the calling thread: what an inline task costs (it starts no children). One clock call
+// instead of two getrusage calls per end of the measurement.
+double thread_cpu_seconds() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
 // Linux: writing "5" to clear_refs resets VmHWM, so the peak is per attempt, not per worker lifetime.
@@ -67,7 +76,8 @@ ResultFile run_stage_attempt(const StageSpec& spec, const StageInput& input, std
   r.key = input.key;
   r.attempt = attempt;
   if (measure_rss) reset_peak_rss();
-  const double cpu0 = cpu_seconds();
+  // In a worker (measure_rss) the CPU time includes the programs a task runs; inline, the thread's own.
+  const double cpu0 = measure_rss ? cpu_seconds() : thread_cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
   NullContext ctx;
   try {
@@ -95,7 +105,7 @@ ResultFile run_stage_attempt(const StageSpec& spec, const StageInput& input, std
   }
   if (!r.ok) r.output = StageOutput{};
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.cpu_s = cpu_seconds() - cpu0;
+  r.cpu_s = (measure_rss ? cpu_seconds() : thread_cpu_seconds()) - cpu0;
   if (measure_rss) r.peak_rss_mb = peak_rss_mb();
   return r;
 }
@@ -161,7 +171,10 @@ int worker_main(int in_fd, int out_fd, const StageRegistry& registry) {
     std::cout.flush();
     std::cerr.flush();
     try {
-      write_file_atomic(result_path, result_to_json(r).dump());
+      // Not fsynced: the file is a hand-over to the coordinator, not the record. A killed worker cannot tear
+      // it (tmp + rename); a machine crash can lose it, and then the task runs again (the coordinator
+      // validates every result file before it ingests it). Two fsyncs per task cost more than a noop task.
+      write_file_atomic(result_path, result_to_json(r).dump(), false);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "dpiflow worker: %s\n", e.what());
       return 3;

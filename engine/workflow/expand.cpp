@@ -2,6 +2,7 @@
 // group_by, pairing by match), prerequisites (shared, deduplicated by key), labels and keys. Upstream values
 // are indexed in hash maps by their canonical text, so matching is linear in the number of tasks.
 #include <algorithm>
+#include <optional>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -13,13 +14,9 @@
 namespace dpiflow::wf {
 namespace {
 
-// The value of `path` for a task: its labels first, then its canonical parameters.
-const Json* value_at(const TaskSpec& t, const std::string& path) {
-  if (t.labels.is_object()) {
-    auto it = t.labels.find(path);
-    if (it != t.labels.end()) return &*it;
-  }
-  const Json* cur = &t.params;
+// The value of `path` in a JSON document of nested objects, or null.
+const Json* json_path(const Json& doc, const std::string& path) {
+  const Json* cur = &doc;
   std::size_t start = 0;
   while (true) {
     if (!cur->is_object()) return nullptr;
@@ -30,6 +27,17 @@ const Json* value_at(const TaskSpec& t, const std::string& path) {
     if (dot == std::string::npos) return cur;
     start = dot + 1;
   }
+}
+
+// The value of `path` for a task: its labels first, then its canonical parameters (parsed from their text
+// into *params the first time they are needed).
+const Json* value_at(const TaskSpec& t, const std::string& path, std::optional<Json>& params) {
+  if (t.labels.is_object()) {
+    auto it = t.labels.find(path);
+    if (it != t.labels.end()) return &*it;
+  }
+  if (!params) params = t.params.json();
+  return json_path(*params, path);
 }
 
 const Json* json_at(const Json& doc, const std::vector<std::string>& segs) {
@@ -92,6 +100,21 @@ class Expander {
       prereq_cache_;  // stage + canonical derived params -> task index
   std::unordered_map<std::string, std::unique_ptr<Schema>> prereq_schemas_;
   std::unordered_set<std::size_t> seen_;  // tasks of the declaration being expanded
+  // The first task's parameter text of each declaration (and prerequisite stage): the others are kept as
+  // their differences from it (JsonText::against).
+  std::unordered_map<const TaskDecl*, std::shared_ptr<const JsonText::Base>> bases_;
+  std::unordered_map<std::string, std::shared_ptr<const JsonText::Base>> prereq_bases_;
+
+  static JsonText compact(std::shared_ptr<const JsonText::Base>& base, const Json& params) {
+    std::string text = params.dump();
+    if (!base) {
+      base = JsonText::make_base(text);
+      JsonText whole;
+      whole = params;
+      return whole;
+    }
+    return JsonText::against(base, text);
+  }
 
   // Reserve the task table from an estimate, so that it is not reallocated (and held twice) while it grows.
   void reserve(const std::unordered_map<std::string, std::size_t>& by_name) {
@@ -144,18 +167,18 @@ class Expander {
       };
     const std::size_t before = problems_.total();
     TaskSpec t;
-    t.params = canonicalize(*d.schema, tree, ctx, problems_);
+    const Json params = canonicalize(*d.schema, tree, ctx, problems_);
     if (problems_.total() > before) return std::nullopt;
     t.name = d.name;
     t.stage = d.spec->name;
     t.labels = up.labels;
     for (const auto& [dim, node] : point) {
       const auto& sd = d.sweep.dims[static_cast<std::size_t>(dim)];
-      const Json* v = json_at(t.params, sd.segs);
+      const Json* v = json_at(params, sd.segs);
       t.labels[sd.path] = v ? *v : to_json(*node);
     }
     if (d.spec->prerequisite) {
-      auto pre = prerequisite(*d.spec, t.params, d, 0, d.policy);
+      auto pre = prerequisite(*d.spec, params, d, 0, d.policy);
       if (!pre) return std::nullopt;
       t.upstream.push_back(wf_.tasks[*pre].key);
       t.upstream_names.push_back(wf_.tasks[*pre].name);
@@ -164,10 +187,12 @@ class Expander {
     t.upstream_names.insert(t.upstream_names.end(), up.names.begin(), up.names.end());
     t.policy = d.policy;
     t.min_inputs = min_inputs;
-    auto version = stage_version(*d.spec, t.params, d);
+    auto version = stage_version(*d.spec, params, d);
     if (!version) return std::nullopt;
     t.version = *version;
-    t.key = task_key(t.stage, t.version, t.params, t.upstream);
+    t.key = task_key(t.stage, t.version, params, t.upstream);
+    if (wf_.index.count(t.key)) return wf_.index.find(t.key)->second;  // a duplicate: no text needed
+    t.params = compact(bases_[&d], params);
     return add(std::move(t));
   }
 
@@ -224,7 +249,7 @@ class Expander {
     ctx.named = &pw_.named;
     const std::size_t before = problems_.total();
     TaskSpec t;
-    t.params =
+    const Json pre_params =
         canonicalize(*schema, from_json(derived, pw_.file, d.node->line, d.node->column, ""), ctx, problems_);
     if (problems_.total() > before) return std::nullopt;
     t.name = ps->name;
@@ -232,15 +257,16 @@ class Expander {
     t.labels = Json::object();
     t.policy = policy;
     if (ps->prerequisite) {
-      auto up = prerequisite(*ps, t.params, d, depth + 1, policy);
+      auto up = prerequisite(*ps, pre_params, d, depth + 1, policy);
       if (!up) return std::nullopt;
       t.upstream.push_back(wf_.tasks[*up].key);
       t.upstream_names.push_back(wf_.tasks[*up].name);
     }
-    auto version = stage_version(*ps, t.params, d);
+    auto version = stage_version(*ps, pre_params, d);
     if (!version) return std::nullopt;
     t.version = *version;
-    t.key = task_key(t.stage, t.version, t.params, t.upstream);
+    t.key = task_key(t.stage, t.version, pre_params, t.upstream);
+    t.params = compact(prereq_bases_[pre.stage], pre_params);
     const std::size_t i = add(std::move(t));
     prereq_cache_.emplace(cache_key, i);
     return i;
@@ -250,8 +276,9 @@ class Expander {
   std::string value_key(const TaskSpec& t, const std::vector<std::string>& paths, std::string* missing,
                         Json* values) {
     std::string k;
+    std::optional<Json> params;
     for (const auto& p : paths) {
-      const Json* v = value_at(t, p);
+      const Json* v = value_at(t, p, params);
       if (!v) {
         *missing = p;
         return "";

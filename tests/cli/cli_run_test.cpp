@@ -72,6 +72,11 @@ TEST(CliRun, RunsThenResumesFromCacheThenPlansAChange) {
   auto n =
       dpiflow({"sql", "--store", d.path + "/e2e.sqlite", "SELECT count(*) FROM attempt", "--format", "csv"});
   EXPECT_NE(n.out.find("18"), std::string::npos) << "12 + 6 attempts in all:\n" << n.out;
+  // status: the 6 computed by the last run are done, the 8 it found in the store are cached
+  auto st = dpiflow({"status", "-w", wf, "--format", "csv"});
+  ASSERT_EQ(st.code, 0) << st.err;
+  EXPECT_NE(st.out.find("stage,total,done,cached,running,failed,pending"), std::string::npos) << st.out;
+  EXPECT_NE(st.out.find("noop,14,6,8,0,0,0"), std::string::npos) << st.out;
 }
 
 TEST(CliRun, PlanExplainsWhyATaskRuns) {

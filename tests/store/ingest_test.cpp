@@ -1,4 +1,5 @@
 // Campaign registration, attempts, ingest validation and atomicity, artefacts, reading back.
+#include <ctime>
 #include <fstream>
 
 #include "store_fixture.hpp"
@@ -220,6 +221,42 @@ TEST_F(IngestTest, StatusCountsPerStage) {
   // A read-only store sees the same while the coordinator is open.
   auto ro = Store::open(path, Store::Mode::ReadOnly);
   EXPECT_EQ(ro->status("")[0].running, 1);
+}
+
+// cached = stored before the campaign's latest run started (an earlier run, or another campaign); done =
+// computed by the latest run. The five counts partition the tasks.
+TEST_F(IngestTest, StatusTellsCachedFromDone) {
+  AttemptInfo early = running_info();
+  early.start_unix =
+      double(std::time(nullptr)) - 3600;  // an hour ago: before the run that registered campaign c
+  auto a0 = store->begin_attempt(fake_key(0), early);
+  auto a1 = store->begin_attempt(fake_key(1), running_info());
+  std::vector<FinishedTask> batch{finished(fake_key(0), a0, 1), finished(fake_key(1), a1, 2)};
+  store->ingest(batch);
+  auto st = store->status("c");
+  ASSERT_EQ(st.size(), 1u);
+  EXPECT_EQ(st[0].total, 4);
+  EXPECT_EQ(st[0].cached, 1);
+  EXPECT_EQ(st[0].done, 1);
+  EXPECT_EQ(st[0].pending, 2);
+  // Another campaign with the same tasks, run later: for it both results are cached ...
+  std::vector<TaskSpec> tasks;
+  for (int i = 0; i < 2; ++i) tasks.push_back(fake_task(i, 5.0 * (i + 1), 0.25 * i, 1e-4));
+  store->register_campaign(fake_workflow("later", tasks));
+  st = store->status("later");
+  ASSERT_EQ(st.size(), 1u);
+  EXPECT_EQ(st[0].total, 2);
+  EXPECT_EQ(st[0].cached, 2);
+  EXPECT_EQ(st[0].done, 0);
+  // ... for campaign c, its own latest run still computed task 1
+  st = store->status("c");
+  EXPECT_EQ(st[0].done, 1);
+  EXPECT_EQ(st[0].cached, 1);
+  // over every campaign, the latest run holding a task decides: both were there before "later" started
+  st = store->status("");
+  EXPECT_EQ(st[0].cached, 2);
+  EXPECT_EQ(st[0].done, 0);
+  EXPECT_EQ(st[0].total, st[0].done + st[0].cached + st[0].running + st[0].failed + st[0].pending);
 }
 
 TEST_F(IngestTest, MedianWallAndTasksOfStage) {
