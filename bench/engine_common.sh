@@ -6,10 +6,12 @@ BUILD=${BUILD:-$ROOT/build}
 DPIFLOW=${DPIFLOW:-$BUILD/engine/cli/dpiflow}
 PEERS=${PEERS:-$ROOT/../shared/bench/engine-peers}
 WORK=${WORK:-$(mktemp -d /tmp/dpiflow-bench-XXXXXX)}
+mkdir -p "$WORK"
 [ -x "$DPIFLOW" ] || { echo "build dpiflow first (bash .ci/build): $DPIFLOW not found" >&2; exit 2; }
 command -v hyperfine >/dev/null || { echo "hyperfine is not installed (bash .ci/install-deps)" >&2; exit 2; }
 echo "dpiflow: $DPIFLOW ($("$DPIFLOW" --version))"
-echo "scratch: $WORK; machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "date: $(date -u '+%Y-%m-%d %H:%M:%S UTC'); scratch: $WORK"
+echo "machine: $(nproc) cores; uptime: $(uptime)"
 
 # noop_workflow FILE N EXECUTOR: N independent trivial noop tasks (x = 1..N).
 noop_workflow() {
