@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
         t.name = "tiny";
         t.stage = "tiny";
         t.version = "1";
-        t.params = {{"x", i * 1e-3}};
+        t.params = Json{{"x", i * 1e-3}};
         t.labels = {{"x", i * 1e-3}};
         keys.push_back(t.key);
         wf.tasks.push_back(std::move(t));
