@@ -1,0 +1,117 @@
+// `dpiflow dem SCENE.yaml` and `dpiflow explain` end to end. The scene is the smallest that checks a contact
+// law through the whole path (YAML with units -> canonical params -> system -> CSV outputs): an undamped
+// Hertz sphere dropped on a plane of the same material, against the closed forms of docs/physics-stage1.md
+// section 4.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int rc;
+  std::string out, err;
+};
+
+fs::path dir() {
+  static const fs::path d = fs::temp_directory_path() / ("dpiflow_demcli_" + std::to_string(::getpid()));
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+CliRun run(const std::string& args) {
+  fs::create_directories(dir());
+  const std::string cmd = "cd " + dir().string() + " && " + DPIFLOW_BIN + " " + args + " >out 2>err";
+  const int status = std::system(cmd.c_str());
+  return {WEXITSTATUS(status), slurp(dir() / "out"), slurp(dir() / "err")};
+}
+
+// second line of a CSV, split on commas
+std::vector<std::string> row1(const fs::path& p) {
+  std::istringstream in(slurp(p));
+  std::string line;
+  std::getline(in, line);
+  std::getline(in, line);
+  std::vector<std::string> f;
+  std::istringstream ls(line);
+  for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
+  return f;
+}
+
+const char* kScene = R"(materials:
+  glass: {density: 2500, youngs_modulus: 1e8 Pa, poisson: 0.3, damping: 0}
+particles:
+  - {position: [0, 0, 60 um], diameter: 100 um, material: glass, velocity: [0, 0, -1 m/s]}
+walls:
+  - {type: plane, point: [0, 0, 0], normal: [0, 0, 1], material: glass}
+effects: [hertz]
+dt: 20 ns
+duration: 60 us
+outputs: {final_state: true, contacts: true}
+)";
+
+TEST(DemCli, HertzDropMatchesTheClosedForms) {
+  fs::remove_all(dir());
+  fs::create_directories(dir());
+  std::ofstream(dir() / "scene.yaml") << kScene;
+  const CliRun r = run("dem scene.yaml --out res");
+  ASSERT_EQ(r.rc, 0) << r.out << r.err;
+  // closed forms: sphere on a plane of the same material, E* = E / (2 (1 - nu^2)), R* = R, m* = m
+  const double e_star = 1e8 / (2 * (1 - 0.09)), radius = 50e-6, v = 1;
+  const double m = 2500 * 4.0 / 3.0 * std::numbers::pi * std::pow(radius, 3);
+  const double delta = std::pow(15 * m * v * v / (16 * e_star * std::sqrt(radius)), 0.4);
+  const double force = 4.0 / 3.0 * e_star * std::sqrt(radius) * std::pow(delta, 1.5);
+  const double tc = 2.868 * std::pow(m * m / (radius * e_star * e_star * v), 0.2);
+  const auto c =
+      row1(dir() / "res" / "dem_contact_row.csv");  // i,j,partner,t_start,t_end,duration,overlap,force
+  ASSERT_EQ(c.size(), 8u) << slurp(dir() / "res" / "dem_contact_row.csv");
+  EXPECT_EQ(c[2], "wall");
+  EXPECT_NEAR(std::stod(c[5]) / tc, 1.0, 0.01) << "contact duration";
+  EXPECT_NEAR(std::stod(c[6]) / delta, 1.0, 0.01) << "peak overlap";
+  EXPECT_NEAR(std::stod(c[7]) / force, 1.0, 0.01) << "peak force";
+  const auto p = row1(dir() / "res" / "dem_particle_row.csv");  // id,x,y,z,vx,vy,vz,...
+  ASSERT_GE(p.size(), 7u);
+  EXPECT_NEAR(std::stod(p[6]), 1.0, 0.005) << "rebound speed of an elastic impact";
+}
+
+TEST(DemCli, BadSceneNamesLineKeyAndHint) {
+  std::string bad = kScene;
+  bad.replace(bad.find("[hertz]"), 7, "[hertz, vdv]");
+  std::ofstream(dir() / "bad.yaml") << bad;
+  const CliRun r = run("dem bad.yaml --out res2");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("bad.yaml:7:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("did you mean 'vdw'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir() / "res2" / "result.json"));
+}
+
+TEST(DemCli, ExplainSceneAndWorkflow) {
+  std::ofstream(dir() / "scene.yaml") << kScene;
+  CliRun r = run("explain scene.yaml");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("[on]  hertz"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[off] vdw"), std::string::npos) << r.out;
+  // a workflow: each impact task at its first design point, with the adhesion and drag numbers
+  r = run(std::string("explain ") + DPIFLOW_SOURCE_DIR + "/workflows/quickstart.yaml");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("task impact (impact, first of 12 points"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("vdw"), std::string::npos) << r.out;
+}
+
+}  // namespace
