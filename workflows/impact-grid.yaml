@@ -1,9 +1,8 @@
 # A paper-like stage I grid (Tong et al. 2015): one carrier size, the paper's velocity x angle grid, 4 orientations
 # = 96 impacts sharing one coating run (the `coating` prerequisite is keyed by carrier, drug and coating knobs).
-# Run time: NOT YET RUN (see docs/impact.md for what has been measured). With the physical modulus each impact
-# takes ~4e5 steps x 2001 particles; expect hours on 2 cores. stiffness: reduced is ~6x cheaper but see
-# docs/impact.md: at 15-20 m/s the reduced modulus lets the carrier sink deeper into the wall than a drug is
-# thick, and such impacts stop with the guard's "pinched" diagnostic.
+# Run time: NOT YET RUN. With the physical modulus each impact takes ~4e5 steps x 2,001 particles (~4x the
+# reduced profile's 73 s CPU per impact at 5.2e6 particle-steps/s): about 8 CPU-hours for the 96 runs.
+# workflows/impact-grid-reduced.yaml is the cheaper grid of docs/impact.md's comparison.
 campaign: impact-grid-100um
 store: results/impact-grid.sqlite
 tasks:
