@@ -42,6 +42,12 @@ CliRun run(const std::string& args) {
   return {WEXITSTATUS(status), slurp(dir() / "out"), slurp(dir() / "err")};
 }
 
+// ctest runs every test in its own process (its own pid, its own directory): each test writes its own files
+void write(const std::string& name, const std::string& text) {
+  fs::create_directories(dir());
+  std::ofstream(dir() / name) << text;
+}
+
 // second line of a CSV, split on commas
 std::vector<std::string> row1(const fs::path& p) {
   std::istringstream in(slurp(p));
@@ -68,8 +74,7 @@ outputs: {final_state: true, contacts: true}
 
 TEST(DemCli, HertzDropMatchesTheClosedForms) {
   fs::remove_all(dir());
-  fs::create_directories(dir());
-  std::ofstream(dir() / "scene.yaml") << kScene;
+  write("scene.yaml", kScene);
   const CliRun r = run("dem scene.yaml --out res");
   ASSERT_EQ(r.rc, 0) << r.out << r.err;
   // closed forms: sphere on a plane of the same material, E* = E / (2 (1 - nu^2)), R* = R, m* = m
@@ -93,7 +98,7 @@ TEST(DemCli, HertzDropMatchesTheClosedForms) {
 TEST(DemCli, BadSceneNamesLineKeyAndHint) {
   std::string bad = kScene;
   bad.replace(bad.find("[hertz]"), 7, "[hertz, vdv]");
-  std::ofstream(dir() / "bad.yaml") << bad;
+  write("bad.yaml", bad);
   const CliRun r = run("dem bad.yaml --out res2");
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("bad.yaml:7:"), std::string::npos) << r.err;
@@ -102,7 +107,7 @@ TEST(DemCli, BadSceneNamesLineKeyAndHint) {
 }
 
 TEST(DemCli, ExplainSceneAndWorkflow) {
-  std::ofstream(dir() / "scene.yaml") << kScene;
+  write("scene.yaml", kScene);
   CliRun r = run("explain scene.yaml");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.out.find("[on]  hertz"), std::string::npos) << r.out;
