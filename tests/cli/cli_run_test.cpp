@@ -149,7 +149,15 @@ tasks:
     params: {sleep: 30 s}
 )");
   Background bg({"run", wf, "-j", "2"}, "", d.path);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // wait until both quick tasks are stored and the slow ones run (not a fixed sleep: under a sanitizer on a
+  // loaded machine the quick tasks can take seconds)
+  for (int i = 0; i < 300; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    auto ok = dpiflow({"sql", "--store", d.path + "/s.sqlite",
+                       "SELECT count(*) FROM attempt WHERE status = 'ok'", "--format", "csv"});
+    if (ok.code == 0 && ok.out.find("\n2") != std::string::npos) break;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ASSERT_TRUE(bg.running()) << slurp_file(bg.err);
   auto t0 = std::chrono::steady_clock::now();
   ::kill(bg.pid, SIGINT);  // once
