@@ -46,11 +46,10 @@ struct CampaignDir {
   }
 };
 
-// Runs DPIFLOW_BIN with `args` in `cwd`; stdout/stderr captured through files (no shell involved).
-inline CliResult dpiflow(const std::vector<std::string>& args, const std::string& cwd = "") {
-  char tmpl[] = "/tmp/dpiflow-cli-out-XXXXXX";
-  std::string dir = ::mkdtemp(tmpl);
-  const std::string out = dir + "/out", err = dir + "/err";
+// Starts DPIFLOW_BIN with `args` in `cwd`, stdin from /dev/null, stdout/stderr into the files `out`/`err` (no
+// shell involved); returns the child's pid.
+inline pid_t spawn_dpiflow(const std::vector<std::string>& args, const std::string& cwd,
+                           const std::string& out, const std::string& err) {
   std::vector<std::string> a{DPIFLOW_BIN};
   a.insert(a.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -68,6 +67,15 @@ inline CliResult dpiflow(const std::vector<std::string>& args, const std::string
     ::execv(argv[0], argv.data());
     ::_exit(127);
   }
+  return pid;
+}
+
+// Runs DPIFLOW_BIN with `args` in `cwd`; stdout/stderr captured through files.
+inline CliResult dpiflow(const std::vector<std::string>& args, const std::string& cwd = "") {
+  char tmpl[] = "/tmp/dpiflow-cli-out-XXXXXX";
+  std::string dir = ::mkdtemp(tmpl);
+  const std::string out = dir + "/out", err = dir + "/err";
+  const pid_t pid = spawn_dpiflow(args, cwd, out, err);
   int st = 0;
   ::waitpid(pid, &st, 0);
   CliResult r;
@@ -85,23 +93,7 @@ struct Background {
   Background(const std::vector<std::string>& args, const std::string& cwd, const std::string& logdir) {
     out = logdir + "/bg.out";
     err = logdir + "/bg.err";
-    std::vector<std::string> a{DPIFLOW_BIN};
-    a.insert(a.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& s : a) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    pid = ::fork();
-    if (pid == 0) {
-      if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) ::_exit(126);
-      int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      int in = ::open("/dev/null", O_RDONLY);
-      ::dup2(in, 0);
-      ::dup2(o, 1);
-      ::dup2(e, 2);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
+    pid = spawn_dpiflow(args, cwd, out, err);
   }
   // Exit code (128+signal if killed); -1 if still running after `max_s`.
   int wait(double max_s = 60) {

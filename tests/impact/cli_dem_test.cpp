@@ -3,7 +3,9 @@
 // Hertz sphere dropped on a plane of the same material, against the closed forms of docs/physics-stage1.md
 // section 4.
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include "tests/cli/cli_util.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -18,28 +20,21 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int rc;
-  std::string out, err;
-};
+using dpiflow::testing::CliResult;
+using dpiflow::testing::slurp_file;
 
 fs::path dir() {
   static const fs::path d = fs::temp_directory_path() / ("dpiflow_demcli_" + std::to_string(::getpid()));
   return d;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-CliRun run(const std::string& args) {
+// `args` split on spaces (no argument here contains one), run in dir() by the shared CLI helper
+CliResult run(const std::string& args) {
+  std::vector<std::string> words;
+  std::istringstream in(args);
+  for (std::string w; in >> w;) words.push_back(w);
   fs::create_directories(dir());
-  const std::string cmd = "cd " + dir().string() + " && " + DPIFLOW_BIN + " " + args + " >out 2>err";
-  const int status = std::system(cmd.c_str());
-  return {WEXITSTATUS(status), slurp(dir() / "out"), slurp(dir() / "err")};
+  return dpiflow::testing::dpiflow(words, dir().string());
 }
 
 // ctest runs every test in its own process (its own pid, its own directory): each test writes its own files
@@ -50,7 +45,7 @@ void write(const std::string& name, const std::string& text) {
 
 // second line of a CSV, split on commas
 std::vector<std::string> row1(const fs::path& p) {
-  std::istringstream in(slurp(p));
+  std::istringstream in(slurp_file(p.string()));
   std::string line;
   std::getline(in, line);
   std::getline(in, line);
@@ -75,8 +70,8 @@ outputs: {final_state: true, contacts: true}
 TEST(DemCli, HertzDropMatchesTheClosedForms) {
   fs::remove_all(dir());
   write("scene.yaml", kScene);
-  const CliRun r = run("dem scene.yaml --out res");
-  ASSERT_EQ(r.rc, 0) << r.out << r.err;
+  const CliResult r = run("dem scene.yaml --out res");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
   // closed forms: sphere on a plane of the same material, E* = E / (2 (1 - nu^2)), R* = R, m* = m
   const double e_star = 1e8 / (2 * (1 - 0.09)), radius = 50e-6, v = 1;
   const double m = 2500 * 4.0 / 3.0 * std::numbers::pi * std::pow(radius, 3);
@@ -85,7 +80,7 @@ TEST(DemCli, HertzDropMatchesTheClosedForms) {
   const double tc = 2.868 * std::pow(m * m / (radius * e_star * e_star * v), 0.2);
   const auto c =
       row1(dir() / "res" / "dem_contact_row.csv");  // i,j,partner,t_start,t_end,duration,overlap,force
-  ASSERT_EQ(c.size(), 8u) << slurp(dir() / "res" / "dem_contact_row.csv");
+  ASSERT_EQ(c.size(), 8u) << slurp_file((dir() / "res" / "dem_contact_row.csv").string());
   EXPECT_EQ(c[2], "wall");
   EXPECT_NEAR(std::stod(c[5]) / tc, 1.0, 0.01) << "contact duration";
   EXPECT_NEAR(std::stod(c[6]) / delta, 1.0, 0.01) << "peak overlap";
@@ -99,8 +94,8 @@ TEST(DemCli, BadSceneNamesLineKeyAndHint) {
   std::string bad = kScene;
   bad.replace(bad.find("[hertz]"), 7, "[hertz, vdv]");
   write("bad.yaml", bad);
-  const CliRun r = run("dem bad.yaml --out res2");
-  EXPECT_EQ(r.rc, 2);
+  const CliResult r = run("dem bad.yaml --out res2");
+  EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bad.yaml:7:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("did you mean 'vdw'"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir() / "res2" / "result.json"));
@@ -108,13 +103,13 @@ TEST(DemCli, BadSceneNamesLineKeyAndHint) {
 
 TEST(DemCli, ExplainSceneAndWorkflow) {
   write("scene.yaml", kScene);
-  CliRun r = run("explain scene.yaml");
-  ASSERT_EQ(r.rc, 0) << r.err;
+  CliResult r = run("explain scene.yaml");
+  ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("[on]  hertz"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("[off] vdw"), std::string::npos) << r.out;
   // a workflow: each impact task at its first design point, with the adhesion and drag numbers
   r = run(std::string("explain ") + DPIFLOW_SOURCE_DIR + "/workflows/quickstart.yaml");
-  ASSERT_EQ(r.rc, 0) << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("task impact (impact, first of 12 points"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("vdw"), std::string::npos) << r.out;
 }

@@ -10,20 +10,9 @@
 
 namespace dpiflow::impact {
 namespace {
+using testing::expect_consistent;
+using testing::run;
 using testing::small_impact;
-
-void expect_consistent(const ImpactOutcome& o) {
-  EXPECT_TRUE(std::isfinite(o.af) && std::isfinite(o.rpf) && std::isfinite(o.dpf) &&
-              std::isfinite(o.fpf_loaded));
-  EXPECT_NEAR(o.af + o.rpf + o.dpf, 1.0, 1e-12);
-  EXPECT_LE(o.fpf_loaded, o.af + 1e-12);
-  for (const auto& p : o.series) EXPECT_NEAR(p.rpf + p.dpf + p.af, 1.0, 1e-12);
-}
-
-ImpactOutcome run(const Json& p) {
-  const ImpactConfig c = impact_config(p);
-  return run_impact(c, coat(c.coating));
-}
 
 TEST(HardCases, GrazingFiveDegrees) {
   const auto o = run(small_impact(2, 5, 0));

@@ -6,9 +6,12 @@
 
 #include "stages/impact/impact_model.hpp"
 #include "stages/impact/impact_params.hpp"
+#include "tests/impact/impact_helpers.hpp"
 
 namespace dpiflow::impact {
 namespace {
+using testing::expect_consistent;
+using testing::run;
 
 Json paper_impact(double diameter, double velocity, double angle_deg, double drug_scale) {
   return Json{{"carrier", {{"material", "lactose"}, {"diameter", diameter}}},
@@ -20,26 +23,13 @@ Json paper_impact(double diameter, double velocity, double angle_deg, double dru
               {"orientation", 0}};
 }
 
-ImpactOutcome run(const Json& p) {
-  const ImpactConfig c = impact_config(p);
-  return run_impact(c, coat(c.coating));
-}
-
-void expect_classified(const ImpactOutcome& o) {
-  ASSERT_TRUE(std::isfinite(o.af) && std::isfinite(o.rpf) && std::isfinite(o.dpf) &&
-              std::isfinite(o.fpf_loaded));
-  EXPECT_NEAR(o.af + o.rpf + o.dpf, 1.0, 1e-12);
-  EXPECT_LE(o.fpf_loaded, o.af + 1e-12);
-  for (const auto& s : o.series) EXPECT_NEAR(s.rpf + s.dpf + s.af, 1.0, 1e-12);
-}
-
 // The paper's trends at 45 deg, 5 vs 15 m/s (200 of 2,000 drugs): more fine drug and more deposition, less
 // residue at the higher velocity.
 TEST(PaperSlice, FasterImpactReleasesAndDepositsMore) {
   const auto slow = run(paper_impact(100e-6, 5, 45, 0.1));
   const auto fast = run(paper_impact(100e-6, 15, 45, 0.1));
-  expect_classified(slow);
-  expect_classified(fast);
+  expect_consistent(slow);
+  expect_consistent(fast);
   std::printf("5 m/s: fpf_loaded %.3f rpf %.3f dpf %.3f | 15 m/s: fpf_loaded %.3f rpf %.3f dpf %.3f\n",
               slow.fpf_loaded, slow.rpf, slow.dpf, fast.fpf_loaded, fast.rpf, fast.dpf);
   EXPECT_GT(fast.fpf_loaded, slow.fpf_loaded);
@@ -56,7 +46,7 @@ TEST(HardCasesSlow, LargeCarrierFullDrugCount) {
   p["end_window"] = 10e-6;
   const auto o = run(p);
   EXPECT_EQ(o.drug_count, 4394);
-  expect_classified(o);
+  expect_consistent(o);
   EXPECT_GT(o.first_contact, 0);
 }
 

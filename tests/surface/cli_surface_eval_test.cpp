@@ -14,33 +14,28 @@
 #include <sstream>
 
 #include "engine/core/json.hpp"
+#include "tests/cli/cli_util.hpp"
 
 namespace fs = std::filesystem;
 using dpiflow::Json;
 
 namespace {
 
-struct CliRun {
-  int rc;
-  std::string out, err;
-};
+using dpiflow::testing::CliResult;
+using dpiflow::testing::slurp_file;
 
 fs::path dir() {
   static const fs::path d = fs::temp_directory_path() / ("dpiflow_eval_" + std::to_string(::getpid()));
   return d;
 }
 
-CliRun run(const std::string& args) {
+// `args` split on spaces (no argument here contains one), run in dir() by the shared CLI helper
+CliResult run(const std::string& args) {
+  std::vector<std::string> words;
+  std::istringstream in(args);
+  for (std::string w; in >> w;) words.push_back(w);
   fs::create_directories(dir());
-  const std::string cmd = "cd " + dir().string() + " && " + DPIFLOW_BIN + " " + args + " >out 2>err";
-  const int status = std::system(cmd.c_str());
-  auto slurp = [](const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  return {WEXITSTATUS(status), slurp(dir() / "out"), slurp(dir() / "err")};
+  return dpiflow::testing::dpiflow(words, dir().string());
 }
 
 class SurfaceEvalCli : public ::testing::Test {
@@ -61,15 +56,15 @@ tasks:
     needs: impact
     group_by: carrier.diameter
 )";
-    const CliRun r = run("run wf.yaml -q -j 2");
-    ASSERT_EQ(r.rc, 0) << r.out << r.err;
-    const CliRun q = run("query surface --store s.sqlite --format json");
-    ASSERT_EQ(q.rc, 0) << q.err;
+    const CliResult r = run("run wf.yaml -q -j 2");
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+    const CliResult q = run("query surface --store s.sqlite --format json");
+    ASSERT_EQ(q.code, 0) << q.err;
     const Json rows = Json::parse(q.out);
     ASSERT_EQ(rows.size(), 4u);
     key_ = rows[0]["key"].get<std::string>();
-    const CliRun c = run("query surface_coef --store s.sqlite --format json");
-    ASSERT_EQ(c.rc, 0) << c.err;
+    const CliResult c = run("query surface_coef --store s.sqlite --format json");
+    ASSERT_EQ(c.code, 0) << c.err;
     for (const auto& row : Json::parse(c.out))
       coef_[row["response"].get<std::string>()][row["name"].get<std::string>()] = row["value"].get<double>();
   }
@@ -87,9 +82,9 @@ std::map<std::string, std::map<std::string, double>> SurfaceEvalCli::coef_;
 
 TEST_F(SurfaceEvalCli, EqualsStoredCoefficientsAfterTheConsistencyStep) {
   ASSERT_FALSE(key_.empty());
-  const CliRun r = run("surface eval --store s.sqlite " + key_.substr(0, 12) +
-                    " --at v=1.5,theta=45 --at v=3.5,theta=80 --format json");
-  ASSERT_EQ(r.rc, 0) << r.err;
+  const CliResult r = run("surface eval --store s.sqlite " + key_.substr(0, 12) +
+                          " --at v=1.5,theta=45 --at v=3.5,theta=80 --format json");
+  ASSERT_EQ(r.code, 0) << r.err;
   const Json doc = Json::parse(r.out);
   EXPECT_EQ(doc["key"], key_);
   EXPECT_NEAR(doc["carrier_diameter"].get<double>(), 20e-6, 1e-12);
@@ -111,12 +106,12 @@ TEST_F(SurfaceEvalCli, EqualsStoredCoefficientsAfterTheConsistencyStep) {
 }
 
 TEST_F(SurfaceEvalCli, OutsideTheDomainIsFlaggedAndClamped) {
-  const CliRun r = run("surface eval --store s.sqlite " + key_ + " --at v=9,theta=45 --at v=4,theta=45");
-  ASSERT_EQ(r.rc, 0) << r.err;
+  const CliResult r = run("surface eval --store s.sqlite " + key_ + " --at v=9,theta=45 --at v=4,theta=45");
+  ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("outside domain (clamped)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("1 of 2 points outside the fitted domain"), std::string::npos) << r.out;
   // clamped to the edge: the same fractions as at v = 4
-  const CliRun j =
+  const CliResult j =
       run("surface eval --store s.sqlite " + key_ + " --at v=9,theta=45 --at v=4,theta=45 --format json");
   const Json pts = Json::parse(j.out)["points"];
   EXPECT_TRUE(pts[0]["outside_domain"].get<bool>());
@@ -124,17 +119,17 @@ TEST_F(SurfaceEvalCli, OutsideTheDomainIsFlaggedAndClamped) {
 }
 
 TEST_F(SurfaceEvalCli, BadInputIsRefusedWithExitCode2) {
-  CliRun r = run("surface eval --store s.sqlite " + key_ + " --at v=2");
-  EXPECT_EQ(r.rc, 2);
+  CliResult r = run("surface eval --store s.sqlite " + key_ + " --at v=2");
+  EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--at"), std::string::npos) << r.err;
   r = run("surface eval --store s.sqlite " + key_ + " --at v=2,phi=3");
-  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown name 'phi'"), std::string::npos) << r.err;
   // an impact task is not a surface task
-  const CliRun q = run("query impact --store s.sqlite --format json --columns key");
+  const CliResult q = run("query impact --store s.sqlite --format json --columns key");
   const std::string impact_key = Json::parse(q.out)[0]["key"].get<std::string>();
   r = run("surface eval --store s.sqlite " + impact_key + " --at v=2,theta=45");
-  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("not a surface task"), std::string::npos) << r.err;
 }
 
