@@ -28,19 +28,24 @@ Plot render(Gnuplot& gp, const PlotSpec& spec, const std::string& caption) {
     }
     file = gp.data(blocks);
   }
-  sc << "plot ";
+  sc << spec.command << " ";
   bool first = true;
+  auto term = [&](const std::string& t) {
+    sc << (first ? "" : ", \\\n     ") << t;
+    first = false;
+  };
+  const bool splot = spec.command == "splot";
+  if (splot)
+    for (const auto& f : spec.functions) term(f);
   for (std::size_t i = 0; i < spec.series.size(); ++i) {
     const auto& s = spec.series[i];
     const bool err = s.style.find("error") != std::string::npos;
-    sc << (first ? "" : ", \\\n     ") << gp_quote(file) << " index " << i << " using "
-       << (err ? "1:2:3:4" : "1:2") << " with " << s.style << " title " << gp_quote(s.title);
-    first = false;
+    const std::string cols = !s.using_cols.empty() ? s.using_cols : err ? "1:2:3:4" : "1:2";
+    term(gp_quote(file) + " index " + std::to_string(i) + " using " + cols + " with " + s.style + " title " +
+         gp_quote(s.title));
   }
-  for (const auto& f : spec.functions) {
-    sc << (first ? "" : ", \\\n     ") << f;
-    first = false;
-  }
+  if (!splot)
+    for (const auto& f : spec.functions) term(f);
   sc << "\n";
   std::string error;
   auto svg = gp.render(sc.str(), spec.width, spec.height, &error);

@@ -4,7 +4,10 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <optional>
 #include <set>
+#include <utility>
 
 namespace dpiflow::store::report {
 namespace {
@@ -270,6 +273,39 @@ Section fragments(SectionContext& ctx) {
 
 // ---- 3. fractions against velocity and angle, with the fitted surfaces
 // -------------------------------------
+
+// The fitted surface of `response` as a map over (v, theta) with contour lines every 0.1 (the paper's Fig. 7),
+// and the measured means labelled at their points. `expr` is the gnuplot form of the raw fit in VV, TT, DD.
+PlotSpec contour_map(const std::string& response, double d, const std::string& expr, double dd,
+                     std::pair<double, double> v, std::pair<double, double> theta,
+                     const std::map<double, std::map<double, std::vector<double>>>& pts) {
+  PlotSpec m;
+  m.command = "splot";
+  m.title = std::string(response) + " over impact velocity and angle: fitted surface" +
+            (std::isfinite(d) ? " (D " + fmt(d) + " um)" : "");
+  m.xlabel = "impact velocity v [m/s]";
+  m.ylabel = "impact angle theta [deg] (90 = normal)";
+  m.setup = "fit_f(VV, TT, DD) = " + expr +
+            "\nset view map\nset pm3d map\nset contour base\nset cntrparam levels incremental 0, 0.1, 1\n"
+            "set cntrlabel onecolor\nset style textbox opaque noborder\n"
+            "set palette defined (0 '#ffffe5', 0.4 '#fee391', 0.7 '#fe9929', 1 '#cc4c02')\n"
+            "set isosamples 31, 31\nset samples 31, 31\nset cbrange [0:1]\n"
+            "set cblabel '" + response + " [-]'\nunset key\nset xrange [" + fmt(v.first, 17) + ":" +
+            fmt(v.second, 17) + "]\nset yrange [" + fmt(theta.first, 17) + ":" + fmt(theta.second, 17) + "]\n";
+  m.functions.push_back("fit_f(x, y, " + fmt(dd, 17) + ") with pm3d nocontour notitle");
+  m.functions.push_back("fit_f(x, y, " + fmt(dd, 17) + ") with lines nosurface lc rgb '#555555' notitle");
+  Block b;
+  for (const auto& [angle, by_v] : pts)
+    for (const auto& [vel, ys] : by_v) {
+      double s = 0;
+      for (double y : ys) s += y;
+      b.push_back({vel, angle, s / double(ys.size())});
+    }
+  m.series.push_back({"mean of the impacts", b, "labels nocontour point pt 7 ps 0.6 lc rgb '#000000' offset 0, 0.6 font ',9' boxed",
+                      "1:2:(0):(sprintf('%.2f', $3))"});
+  return m;
+}
+
 Section surfaces(SectionContext& ctx) {
   Section sec =
       make_section("surfaces", "FPF, RPF and DPF against impact velocity and angle, with the fitted surfaces",
@@ -332,6 +368,7 @@ Section surfaces(SectionContext& ctx) {
         ++k;
       }
       std::string fit_note = "no fitted surface";
+      std::optional<PlotSpec> map;  // the fitted surface as a contour map, when it can be drawn
       if (have_fits) {
         std::size_t srow = sf.rows.size();
         for (std::size_t i = 0; i < sf.rows.size(); ++i)
@@ -372,6 +409,11 @@ Section surfaces(SectionContext& ctx) {
               p.functions.push_back("(x < " + fmt(vlo, 17) + " || x > " + fmt(vhi, 17) +
                                     ") ? 1/0 : fit_f(x, " + fmt(angles[a], 17) + ", " + fmt(dd, 17) +
                                     ") with lines lw 2" + colour(a) + " notitle");
+            double tlo = sf.has({"theta_min_deg"}) ? sf.num(srow, sf.col("theta_min_deg")) : kNaN;
+            double thi = sf.has({"theta_max_deg"}) ? sf.num(srow, sf.col("theta_max_deg")) : kNaN;
+            if (!std::isfinite(tlo)) tlo = angles.front();
+            if (!std::isfinite(thi)) thi = angles.back();
+            map = contour_map(response, d, expr, dd, {vlo, vhi}, {tlo, thi}, pts);
             fit_note = "lines: fitted surface " + sf.text(srow, sf.col("model")) +
                        " (raw fit, before the "
                        "consistency projection) over its velocity domain " +
@@ -388,6 +430,11 @@ Section surfaces(SectionContext& ctx) {
                  "campaign " + ctx.campaign + "; " + std::to_string(n) + " impacts at " +
                      std::to_string(n_points) + " (v, theta) points, mean and range over replicates" +
                      (drawn ? "; lines: fitted surface (raw fit)" : "; no fitted surface drawn")));
+      if (map)
+        sec.plots.push_back(render(*ctx.gnuplot, *map,
+                                   "campaign " + ctx.campaign + "; fitted surface (raw fit), contours every 0.1; labels: "
+                                   "means of " + std::to_string(n) + " impacts at " + std::to_string(n_points) +
+                                       " (v, theta) points"));
     }
   }
   return sec;

@@ -600,7 +600,22 @@ TEST_F(ReportFixture, PlotsAreInlinedAndStateCampaignAndCounts) {
       EXPECT_EQ(s.rendered, 2u);
     }
   EXPECT_NE(html.find("campaign alpha; 2 dispersion tasks, 28 carriers"), std::string::npos);
+  // the fitted surfaces as contour maps (the paper's Fig. 7): one per response next to its line plot
+  std::size_t maps = 0;
+  for (auto p = html.find("<svg"); p != std::string::npos; p = html.find("<svg", p + 1)) {
+    const std::string svg = html.substr(p, html.find("</svg>", p) - p);
+    if (svg.find("over impact velocity and angle: fitted surface") == std::string::npos) continue;
+    ++maps;
+    EXPECT_NE(svg.find("campaign alpha; fitted surface (raw fit), contours every 0.1"), std::string::npos);
+  }
+  for (const auto& s : res.sections)
+    if (s.title.find("FPF, RPF and DPF against impact velocity") != std::string::npos) {
+      EXPECT_EQ(s.rendered, s.plots);
+      EXPECT_EQ(maps, 3u) << "one map per fitted response (fpf, rpf, dpf) of the one carrier size";
+      EXPECT_EQ(s.plots, 6u);
+    }
 }
+
 
 TEST_F(ReportFixture, WithoutGnuplotTheTablesAreStillWritten) {
   if (!has("dispersion")) GTEST_SKIP() << "the dispersion stage is not registered in this build";
