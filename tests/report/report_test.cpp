@@ -102,94 +102,6 @@ Rows declared_only(const StageSpec& spec, const std::string& table, const std::v
   return out;
 }
 
-// Stand-ins, declared as docs/stage-contracts.md describes them, for the stages this build does not register
-// yet (impact, surface and inhaler are written by other engineers), so that every section of the report is
-// exercised. A registered stage is always used as it is.
-ViewParamColumn pc(std::string name, std::string path, double scale = 1.0) {
-  return {name, path, scale};
-}
-
-std::vector<ColumnSpec> cols(std::initializer_list<std::pair<const char*, ColumnType>> list) {
-  std::vector<ColumnSpec> out;
-  for (const auto& [n, t] : list) out.push_back({n, t, ""});
-  return out;
-}
-
-StageSpec stand_in(const std::string& name) {
-  const auto R = ColumnType::Real, I = ColumnType::Integer, T = ColumnType::Text;
-  StageSpec s;
-  s.name = name;
-  s.version = "stand-in";
-  s.run = [](const StageInput&, StageContext&) -> StageOutput { throw StageError("stand-in stage"); };
-  if (name == "impact") {
-    s.tables = {{"impact_result",
-                 cols({{"aerosol_fraction", R},
-                       {"fpf_aerosol", R},
-                       {"fpf_loaded", R},
-                       {"rpf_loaded", R},
-                       {"dpf_loaded", R}}),
-                 ""},
-                {"impact_fragment",
-                 cols({{"n", I}, {"d_v_um", R}, {"d_a_um", R}, {"fine_dv", I}, {"fine_da", I}}), ""},
-                {"impact_series_row", cols({{"t_s", R}, {"rpf", R}, {"dpf", R}, {"af", R}}), ""}};
-    const std::vector<ViewParamColumn> p = {
-        pc("carrier_diameter_um", "carrier.diameter", 1e6), pc("velocity_m_s", "velocity"),
-        pc("angle_deg", "angle", 180 / std::numbers::pi), pc("orientation", "orientation")};
-    s.views = {{"impact", "impact_result", p, true, ""},
-               {"fragment", "impact_fragment", p, false, ""},
-               {"impact_series", "impact_series_row", p, false, ""}};
-  } else if (name == "surface") {
-    s.tables = {
-        {"surface_fit",
-         cols({{"response", T},
-               {"model", T},
-               {"n", I},
-               {"p", I},
-               {"rmse", R},
-               {"v_min_m_s", R},
-               {"v_max_m_s", R},
-               {"theta_min_deg", R},
-               {"theta_max_deg", R},
-               {"carrier_diameter_um", R}}),
-         ""},
-        {"surface_coef_row",
-         cols({{"response", T}, {"name", T}, {"value", R}, {"std_error", R}, {"carrier_diameter_um", R}}),
-         ""}};
-    s.views = {{"surface", "surface_fit", {}, true, ""}, {"surface_coef", "surface_coef_row", {}, false, ""}};
-  } else if (name == "inhaler") {
-    s.tables = {{"inhaler_collision",
-                 cols({{"carrier", I},
-                       {"k", I},
-                       {"t_s", R},
-                       {"partner", T},
-                       {"partner_id", I},
-                       {"region", T},
-                       {"x_m", R},
-                       {"y_m", R},
-                       {"z_m", R},
-                       {"vn_m_s", R},
-                       {"vt_m_s", R},
-                       {"impact_velocity_m_s", R},
-                       {"impact_angle_deg", R},
-                       {"energy_j", R},
-                       {"energy_normal_j", R},
-                       {"carrier_diameter_um", R}}),
-                 ""},
-                {"inhaler_carrier",
-                 cols({{"carrier", I},
-                       {"carrier_diameter_um", R},
-                       {"exit_time_s", R},
-                       {"retained", I},
-                       {"n_impacts", I}}),
-                 ""}};
-    const std::vector<ViewParamColumn> p = {pc("inlet_velocity_m_s", "inlet_velocity"),
-                                            pc("flow_rate_l_min", "flow_rate", 60000.0)};
-    s.views = {{"collision", "inhaler_collision", p, false, ""},
-               {"carrier_exit", "inhaler_carrier", p, false, ""}};
-  }
-  return s;
-}
-
 // Adds the rows to `out`, in the table behind the stage's view `view` (if it declares that view).
 void put(StageOutput& out, const StageSpec& spec, const std::string& view,
          const std::vector<std::string>& cols, const std::vector<std::vector<Json>>& rows) {
@@ -208,8 +120,6 @@ class ReportFixture : public ::testing::Test {
     fs::create_directories(dir_);
     store_path_ = (dir_ / "store.sqlite").string();
     register_all_stages(registry_);
-    for (const char* name : {"impact", "surface", "inhaler"})
-      if (!registry_.find(name)) registry_.add(stand_in(name));
   }
   void TearDown() override {
     if (std::getenv("DPIFLOW_REPORT_TEST_KEEP"))  // to look at the report a test made
