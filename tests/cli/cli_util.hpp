@@ -86,6 +86,15 @@ inline CliResult dpiflow(const std::vector<std::string>& args, const std::string
   return r;
 }
 
+// The same with `args` split on spaces (for arguments without spaces), run in `cwd` (created if missing).
+inline CliResult dpiflow_line(const std::string& args, const std::filesystem::path& cwd) {
+  std::vector<std::string> words;
+  std::istringstream in(args);
+  for (std::string w; in >> w;) words.push_back(w);
+  std::filesystem::create_directories(cwd);
+  return dpiflow(words, cwd.string());
+}
+
 // A `dpiflow` process in the background (its own output files), for signals and kills.
 struct Background {
   pid_t pid = -1;

@@ -29,13 +29,7 @@ fs::path dir() {
 }
 
 // `args` split on spaces (no argument here contains one), run in dir() by the shared CLI helper
-CliResult run(const std::string& args) {
-  std::vector<std::string> words;
-  std::istringstream in(args);
-  for (std::string w; in >> w;) words.push_back(w);
-  fs::create_directories(dir());
-  return dpiflow::testing::dpiflow(words, dir().string());
-}
+CliResult run(const std::string& args) { return dpiflow::testing::dpiflow_line(args, dir()); }
 
 // ctest runs every test in its own process (its own pid, its own directory): each test writes its own files
 void write(const std::string& name, const std::string& text) {
