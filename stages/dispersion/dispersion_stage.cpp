@@ -1,6 +1,7 @@
 // The `dispersion` stage declaration: parameters, tables, views, and the run that reads the upstream tasks.
 #include <cstdint>
 
+#include "engine/core/param_spec.hpp"
 #include "stages/dispersion/dispersion_run.hpp"
 #include "stages/dispersion/inhaler_input.hpp"
 #include "stages/dispersion/register.hpp"
@@ -14,14 +15,7 @@ using dispersion::result_columns;
 
 ParamSpec param(std::string path, ParamType type, Json def, std::optional<double> lo,
                 std::optional<double> hi, std::string doc) {
-  ParamSpec p;
-  p.path = std::move(path);
-  p.type = type;
-  p.default_value = std::move(def);
-  p.min = lo;
-  p.max = hi;
-  p.doc = std::move(doc);
-  return p;
+  return make_param(std::move(path), type, std::move(def), std::move(doc), "", "", {lo, hi});
 }
 
 std::vector<ColumnSpec> columns(const std::vector<std::string>& names,

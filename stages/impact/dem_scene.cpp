@@ -7,6 +7,7 @@
 #include <random>
 #include <sstream>
 
+#include "engine/core/param_spec.hpp"
 #include "engine/core/registry.hpp"
 #include "engine/core/units.hpp"
 #include "stages/dem/flow/simple_flows.hpp"
@@ -21,14 +22,7 @@ using dem::Vec3;
 
 ParamSpec spec(std::string path, ParamType t, std::string unit, std::string display, Json def,
                std::string doc) {
-  ParamSpec p;
-  p.path = std::move(path);
-  p.type = t;
-  p.unit = std::move(unit);
-  p.display_unit = std::move(display);
-  p.default_value = std::move(def);
-  p.doc = std::move(doc);
-  return p;
+  return make_param(std::move(path), t, std::move(def), std::move(doc), std::move(unit), std::move(display));
 }
 
 // SI value of a JSON number or "quantity unit" string; records a problem and returns nullopt otherwise.

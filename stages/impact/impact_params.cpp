@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "engine/core/param_spec.hpp"
 #include "stages/impact/impact_model.hpp"
 #include "stages/impact/materials.hpp"
 
@@ -13,31 +14,16 @@ constexpr double kDeg = std::numbers::pi / 180;
 
 ParamSpec num(std::string path, std::string unit, std::string display, Json def, std::optional<double> lo,
               std::optional<double> hi, std::string doc) {
-  ParamSpec p;
-  p.path = std::move(path);
-  p.type = ParamType::Number;
-  p.unit = std::move(unit);
-  p.display_unit = std::move(display);
-  p.default_value = std::move(def);
-  p.min = lo;
-  p.max = hi;
-  p.doc = std::move(doc);
-  return p;
+  return make_param(std::move(path), ParamType::Number, std::move(def), std::move(doc), std::move(unit),
+                    std::move(display), {lo, hi});
 }
 ParamSpec integer(std::string path, Json def, std::optional<double> lo, std::optional<double> hi,
                   std::string doc) {
-  ParamSpec p = num(std::move(path), "", "", std::move(def), lo, hi, std::move(doc));
-  p.type = ParamType::Integer;
-  return p;
+  return make_param(std::move(path), ParamType::Integer, std::move(def), std::move(doc), "", "", {lo, hi});
 }
 ParamSpec text(std::string path, std::string def, std::vector<std::string> choices, std::string doc) {
-  ParamSpec p;
-  p.path = std::move(path);
-  p.type = ParamType::String;
-  p.default_value = def;
-  p.choices = std::move(choices);
-  p.doc = std::move(doc);
-  return p;
+  return make_param(std::move(path), ParamType::String, std::move(def), std::move(doc), "", "", {},
+                    std::move(choices));
 }
 
 // density, hamaker, E, nu, friction, rolling, damping, surface energy of one body; defaults from a preset

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "engine/core/param_spec.hpp"
 #include "stages/surface/expression.hpp"
 #include "stages/surface/fit.hpp"
 #include "stages/surface/register.hpp"
@@ -382,15 +383,8 @@ StageOutput run_surface(const StageInput& in, StageContext& ctx) {
 
 ParamSpec param(std::string path, ParamType type, Json def, std::string doc,
                 std::vector<std::string> choices = {}, std::string unit = "", std::string display = "") {
-  ParamSpec p;
-  p.path = std::move(path);
-  p.type = type;
-  p.default_value = std::move(def);
-  p.doc = std::move(doc);
-  p.choices = std::move(choices);
-  p.unit = std::move(unit);
-  p.display_unit = std::move(display);
-  return p;
+  return make_param(std::move(path), type, std::move(def), std::move(doc), std::move(unit),
+                    std::move(display), {}, std::move(choices));
 }
 
 }  // namespace
