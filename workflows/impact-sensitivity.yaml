@@ -28,9 +28,11 @@ tasks:
         # minimum separation: adhesion scales as 1/h_min^2 (default 0.4 nm)
         - {h_min: 0.2 nm}
         - {h_min: 1 nm}
+        - {h_min: 0.3 nm}     # between the two: where the paper's ~18% FPF_loaded would lie
         # normal and tangential damping c_n of every body (default 0.3)
         - {carrier.damping: 0.1, drug.damping: 0.1, wall.damping: 0.1}
         - {carrier.damping: 0.6, drug.damping: 0.6, wall.damping: 0.6}
+        - {carrier.damping: 0.4, drug.damping: 0.4, wall.damping: 0.4}
         # sliding friction mu_s of every body (default 0.3)
         - {carrier.friction: 0.1, drug.friction: 0.1, wall.friction: 0.1}
         - {carrier.friction: 0.6, drug.friction: 0.6, wall.friction: 0.6}
