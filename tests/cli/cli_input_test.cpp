@@ -2,6 +2,8 @@
 // the first one's pid; every command has --help.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "cli_util.hpp"
 
 namespace dpiflow::testing {
@@ -128,6 +130,21 @@ TEST(CliInput, UnknownCommandOrOptionIsBadInput) {
   EXPECT_EQ(dpiflow({"runn"}).code, 2);
   EXPECT_EQ(dpiflow({"run", "--frobnicate", "x.yaml"}).code, 2);
   EXPECT_EQ(dpiflow({"run", "/nonexistent/wf.yaml"}).code, 2);
+}
+
+// The campaigns shipped in workflows/ (README, docs) stay valid as the stages' schemas change: each one passes
+// `dpiflow validate` (exit 0, nothing run). A parameter renamed in a stage without its workflow fails here.
+TEST(CliInput, ShippedWorkflowsValidate) {
+  namespace fs = std::filesystem;
+  std::size_t n = 0;
+  for (const char* dir : {"/workflows", "/workflows/examples"})
+    for (const auto& e : fs::directory_iterator(std::string(DPIFLOW_SOURCE_DIR) + dir)) {
+      if (e.path().extension() != ".yaml") continue;
+      auto r = dpiflow({"validate", e.path().string()});
+      EXPECT_EQ(r.code, 0) << e.path() << ":\n" << r.err;
+      ++n;
+    }
+  EXPECT_GE(n, 6u) << "quickstart, paper, paper-physical, validation, the impact grids and the examples";
 }
 
 }  // namespace
