@@ -21,7 +21,7 @@ struct PlotSpec {
   std::string title;  // first line: what; the caption carries campaign, units and counts
   std::string xlabel, ylabel;
   bool logx = false;
-  std::string setup;  // extra gnuplot commands before `plot` (ranges, functions)
+  std::string setup;             // extra gnuplot commands before `plot` (ranges, functions)
   std::string command = "plot";  // or "splot" (maps: the functions come first, the data series after them)
   std::vector<Series> series;
   std::vector<std::string> functions;  // further plot terms, e.g. "f1(x) with lines title 'fit'"

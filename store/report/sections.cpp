@@ -251,7 +251,8 @@ Section fragments(SectionContext& ctx) {
       " [um]";
   p.ylabel = "share of the airborne drug per bin [-]";
   p.logx = true;
-  p.setup = std::string(kHistogramRange) +
+  p.setup =
+      std::string(kHistogramRange) +
       "set arrow from 5, graph 0 to 5, graph 1 nohead dt 2\nset label 'fine < 5 um' at 5, graph 0.95 right "
       "offset -1,0";
   std::size_t i = 0, n_impacts = 0;
@@ -274,8 +275,9 @@ Section fragments(SectionContext& ctx) {
 // ---- 3. fractions against velocity and angle, with the fitted surfaces
 // -------------------------------------
 
-// The fitted surface of `response` as a map over (v, theta) with contour lines every 0.1 (the paper's Fig. 7),
-// and the measured means labelled at their points. `expr` is the gnuplot form of the raw fit in VV, TT, DD.
+// The fitted surface of `response` as a map over (v, theta) with contour lines every 0.1 (the paper's Fig.
+// 7), and the measured means labelled at their points. `expr` is the gnuplot form of the raw fit in VV, TT,
+// DD.
 PlotSpec contour_map(const std::string& response, double d, const std::string& expr, double dd,
                      std::pair<double, double> v, std::pair<double, double> theta,
                      const std::map<double, std::map<double, std::vector<double>>>& pts) {
@@ -290,8 +292,9 @@ PlotSpec contour_map(const std::string& response, double d, const std::string& e
             "set cntrlabel onecolor\nset style textbox opaque noborder\n"
             "set palette defined (0 '#ffffe5', 0.4 '#fee391', 0.7 '#fe9929', 1 '#cc4c02')\n"
             "set isosamples 31, 31\nset samples 31, 31\nset cbrange [0:1]\n"
-            "set cblabel '" + response + " [-]'\nunset key\nset xrange [" + fmt(v.first, 17) + ":" +
-            fmt(v.second, 17) + "]\nset yrange [" + fmt(theta.first, 17) + ":" + fmt(theta.second, 17) + "]\n";
+            "set cblabel '" +
+            response + " [-]'\nunset key\nset xrange [" + fmt(v.first, 17) + ":" + fmt(v.second, 17) +
+            "]\nset yrange [" + fmt(theta.first, 17) + ":" + fmt(theta.second, 17) + "]\n";
   m.functions.push_back("fit_f(x, y, " + fmt(dd, 17) + ") with pm3d nocontour notitle");
   m.functions.push_back("fit_f(x, y, " + fmt(dd, 17) + ") with lines nosurface lc rgb '#555555' notitle");
   Block b;
@@ -301,7 +304,8 @@ PlotSpec contour_map(const std::string& response, double d, const std::string& e
       for (double y : ys) s += y;
       b.push_back({vel, angle, s / double(ys.size())});
     }
-  m.series.push_back({"mean of the impacts", b, "labels nocontour point pt 7 ps 0.6 lc rgb '#000000' offset 0, 0.6 font ',9' boxed",
+  m.series.push_back({"mean of the impacts", b,
+                      "labels nocontour point pt 7 ps 0.6 lc rgb '#000000' offset 0, 0.6 font ',9' boxed",
                       "1:2:(0):(sprintf('%.2f', $3))"});
   return m;
 }
@@ -432,8 +436,10 @@ Section surfaces(SectionContext& ctx) {
                      (drawn ? "; lines: fitted surface (raw fit)" : "; no fitted surface drawn")));
       if (map)
         sec.plots.push_back(render(*ctx.gnuplot, *map,
-                                   "campaign " + ctx.campaign + "; fitted surface (raw fit), contours every 0.1; labels: "
-                                   "means of " + std::to_string(n) + " impacts at " + std::to_string(n_points) +
+                                   "campaign " + ctx.campaign +
+                                       "; fitted surface (raw fit), contours every 0.1; labels: "
+                                       "means of " +
+                                       std::to_string(n) + " impacts at " + std::to_string(n_points) +
                                        " (v, theta) points"));
     }
   }

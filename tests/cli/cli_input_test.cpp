@@ -132,8 +132,9 @@ TEST(CliInput, UnknownCommandOrOptionIsBadInput) {
   EXPECT_EQ(dpiflow({"run", "/nonexistent/wf.yaml"}).code, 2);
 }
 
-// The campaigns shipped in workflows/ (README, docs) stay valid as the stages' schemas change: each one passes
-// `dpiflow validate` (exit 0, nothing run). A parameter renamed in a stage without its workflow fails here.
+// The campaigns shipped in workflows/ (README, docs) stay valid as the stages' schemas change: each one
+// passes `dpiflow validate` (exit 0, nothing run). A parameter renamed in a stage without its workflow fails
+// here.
 TEST(CliInput, ShippedWorkflowsValidate) {
   namespace fs = std::filesystem;
   std::size_t n = 0;

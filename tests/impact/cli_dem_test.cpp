@@ -29,7 +29,9 @@ fs::path dir() {
 }
 
 // `args` split on spaces (no argument here contains one), run in dir() by the shared CLI helper
-CliResult run(const std::string& args) { return dpiflow::testing::dpiflow_line(args, dir()); }
+CliResult run(const std::string& args) {
+  return dpiflow::testing::dpiflow_line(args, dir());
+}
 
 // ctest runs every test in its own process (its own pid, its own directory): each test writes its own files
 void write(const std::string& name, const std::string& text) {

@@ -526,7 +526,6 @@ TEST_F(ReportFixture, PlotsAreInlinedAndStateCampaignAndCounts) {
     }
 }
 
-
 TEST_F(ReportFixture, WithoutGnuplotTheTablesAreStillWritten) {
   if (!has("dispersion")) GTEST_SKIP() << "the dispersion stage is not registered in this build";
   build_store();

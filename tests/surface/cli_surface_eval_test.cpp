@@ -30,7 +30,9 @@ fs::path dir() {
 }
 
 // `args` split on spaces (no argument here contains one), run in dir() by the shared CLI helper
-CliResult run(const std::string& args) { return dpiflow::testing::dpiflow_line(args, dir()); }
+CliResult run(const std::string& args) {
+  return dpiflow::testing::dpiflow_line(args, dir());
+}
 
 class SurfaceEvalCli : public ::testing::Test {
  protected:
