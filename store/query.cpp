@@ -68,8 +68,7 @@ const std::set<std::string>& pragmas_with_arg() {
 
 }  // namespace
 
-// ---- where expressions
-// -------------------------------------------------------------------------------------
+// ---- where expressions ------------------------------------------------------------------------------------
 WhereTerm parse_where(const std::string& expr) {
   const std::string e = trim(expr);
   auto bad = [&](const std::string& why) {
@@ -115,8 +114,7 @@ WhereTerm parse_where(const std::string& expr) {
   return t;
 }
 
-// ---- Reader
-// --------------------------------------------------------------------------------------------------
+// ---- Reader -----------------------------------------------------------------------------------------------
 Reader::Reader(const std::string& store_path) : path_(store_path) {
   std::error_code ec;
   if (!fs::exists(store_path, ec)) throw QueryError("no store at " + store_path);
@@ -427,8 +425,7 @@ Json Reader::show(const std::string& key_prefix) {
   return doc;
 }
 
-// ---- output formats
-// ------------------------------------------------------------------------------------------
+// ---- output formats ---------------------------------------------------------------------------------------
 Format parse_format(const std::string& s) {
   if (s == "table") return Format::Table;
   if (s == "csv") return Format::Csv;

@@ -82,8 +82,7 @@ std::string Stmt::text(int c) const {
   return std::string(reinterpret_cast<const char*>(p), std::size_t(sqlite3_column_bytes(stmt_, c)));
 }
 
-// ---- Db
-// ----------------------------------------------------------------------------------------------------
+// ---- Db ---------------------------------------------------------------------------------------------------
 Db::Db(const std::string& path, int flags) : path_(path) {
   int rc = sqlite3_open_v2(path.c_str(), &db_, flags | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {

@@ -109,8 +109,7 @@ std::string Store::spool_dir() const {
   return impl_->path + ".spool";
 }
 
-// ---- campaigns
-// -----------------------------------------------------------------------------------------------
+// ---- campaigns --------------------------------------------------------------------------------------------
 void Store::register_campaign(const Workflow& wf) {
   impl_->require_coordinator("register_campaign");
   auto& db = *impl_->db;
@@ -205,8 +204,7 @@ std::unordered_set<std::string> Store::done_keys(const std::vector<std::string>&
   return out;
 }
 
-// ---- attempts
-// ------------------------------------------------------------------------------------------------
+// ---- attempts ---------------------------------------------------------------------------------------------
 namespace {
 std::string warnings_json(const std::vector<std::string>& w) {
   return Json(w).dump();
@@ -290,8 +288,7 @@ std::vector<LostAttempt> Store::close_lost_attempts() {
   return out;
 }
 
-// ---- reading
-// -------------------------------------------------------------------------------------------------
+// ---- reading ----------------------------------------------------------------------------------------------
 namespace {
 Json cell(const sql::Stmt& s, int c) {
   switch (s.type(c)) {

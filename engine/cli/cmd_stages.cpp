@@ -8,13 +8,20 @@ namespace {
 
 const char* type_name(ParamType t) {
   switch (t) {
-    case ParamType::Number: return "number";
-    case ParamType::Integer: return "integer";
-    case ParamType::Bool: return "bool";
-    case ParamType::String: return "string";
-    case ParamType::NumberList: return "number list";
-    case ParamType::StringList: return "string list";
-    case ParamType::Object: return "object";
+    case ParamType::Number:
+      return "number";
+    case ParamType::Integer:
+      return "integer";
+    case ParamType::Bool:
+      return "bool";
+    case ParamType::String:
+      return "string";
+    case ParamType::NumberList:
+      return "number list";
+    case ParamType::StringList:
+      return "string list";
+    case ParamType::Object:
+      return "object";
   }
   return "?";
 }
@@ -43,8 +50,10 @@ CommandRegistrar reg("stages", 90, [](CLI::App& app, AppContext& ctx) {
     for (const auto& p : s->params) {
       std::cout << "  " << p.path << " : " << type_name(p.type);
       if (!p.unit.empty()) std::cout << " [" << (p.display_unit.empty() ? p.unit : p.display_unit) << "]";
-      if (!p.default_value.is_null()) std::cout << " = " << p.default_value.dump();
-      else std::cout << " (required)";
+      if (!p.default_value.is_null())
+        std::cout << " = " << p.default_value.dump();
+      else
+        std::cout << " (required)";
       if (p.min || p.max)
         std::cout << "  range " << (p.min ? std::to_string(*p.min) : "-inf") << " .. "
                   << (p.max ? std::to_string(*p.max) : "inf") << " (SI)";

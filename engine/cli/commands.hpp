@@ -29,7 +29,8 @@ enum ExitCode : int {
   kInternal = 70,      // a bug: please report
 };
 
-// `setup` adds the subcommand with its options to `app` and returns the function that runs it (returns the exit code).
+// `setup` adds the subcommand with its options to `app` and returns the function that runs it (returns the
+// exit code).
 using CommandSetup = std::function<std::function<int()>(CLI::App& app, AppContext& ctx)>;
 
 struct CommandEntry {

@@ -24,8 +24,9 @@ int main(int argc, char** argv) {
   AppContext ctx;
   dpiflow::register_all_stages(ctx.registry);
 
-  CLI::App app{"dpiflow: multi-scale dry powder inhaler campaigns (DEM impact -> surfaces -> inhaler -> dispersion)",
-               "dpiflow"};
+  CLI::App app{
+      "dpiflow: multi-scale dry powder inhaler campaigns (DEM impact -> surfaces -> inhaler -> dispersion)",
+      "dpiflow"};
   app.set_version_flag("--version", std::string(dpiflow::version()));
   app.require_subcommand(1);
   app.fallthrough();  // global options (--quiet, --log-level) may also follow the command

@@ -25,6 +25,7 @@ static std::string join(const std::vector<Diagnostic>& d) {
   return s;
 }
 
-InputError::InputError(std::vector<Diagnostic> diags) : std::runtime_error(join(diags)), diags_(std::move(diags)) {}
+InputError::InputError(std::vector<Diagnostic> diags)
+    : std::runtime_error(join(diags)), diags_(std::move(diags)) {}
 
 }  // namespace dpiflow

@@ -7,11 +7,11 @@
 namespace dpiflow {
 
 struct Diagnostic {
-  std::string file;      // "" when not from a file
-  int line = 0;          // 1-based; 0 = unknown
-  int column = 0;        // 1-based; 0 = unknown
-  std::string path;      // key path, e.g. "tasks.impact.sweep.velocity[2]"
-  std::string message;   // what is wrong, and where possible how to fix it
+  std::string file;     // "" when not from a file
+  int line = 0;         // 1-based; 0 = unknown
+  int column = 0;       // 1-based; 0 = unknown
+  std::string path;     // key path, e.g. "tasks.impact.sweep.velocity[2]"
+  std::string message;  // what is wrong, and where possible how to fix it
   // "FILE:LINE:COL: error: PATH: MESSAGE"
   std::string format() const;
 };

@@ -10,7 +10,8 @@ void StageRegistry::add(StageSpec spec) {
   if (spec.name.empty()) throw std::logic_error("stage without a name");
   if (!spec.run) throw std::logic_error("stage '" + spec.name + "' has no run function");
   auto name = spec.name;
-  if (!stages_.emplace(name, std::move(spec)).second) throw std::logic_error("stage registered twice: " + name);
+  if (!stages_.emplace(name, std::move(spec)).second)
+    throw std::logic_error("stage registered twice: " + name);
 }
 
 const StageSpec* StageRegistry::find(const std::string& name) const {
@@ -24,7 +25,9 @@ std::vector<std::string> StageRegistry::names() const {
   return out;
 }
 
-std::string StageRegistry::suggest(const std::string& name) const { return nearest(name, names()); }
+std::string StageRegistry::suggest(const std::string& name) const {
+  return nearest(name, names());
+}
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   const std::size_t n = a.size(), m = b.size();

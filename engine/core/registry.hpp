@@ -10,7 +10,7 @@ namespace dpiflow {
 
 class StageRegistry {
  public:
-  void add(StageSpec spec);                        // throws std::logic_error on a duplicate name
+  void add(StageSpec spec);                              // throws std::logic_error on a duplicate name
   const StageSpec* find(const std::string& name) const;  // nullptr if unknown
   std::vector<std::string> names() const;
   // The nearest known name (Damerau-Levenshtein), for "did you mean" hints; "" if none is close.

@@ -1,5 +1,5 @@
-// What a stage declares and what it is given and returns. This header is the whole contract between the engine
-// and the stages: a stage never sees SQLite, and the engine never sees physics.
+// What a stage declares and what it is given and returns. This header is the whole contract between the
+// engine and the stages: a stage never sees SQLite, and the engine never sees physics.
 //
 // A stage is a pure function of its canonical parameters and its upstream results: same key, same result.
 #pragma once
@@ -15,19 +15,19 @@
 
 namespace dpiflow {
 
-// ---- parameter schema --------------------------------------------------------------------------------------
+// ---- parameter schema -------------------------------------------------------------------------------------
 enum class ParamType { Number, Integer, Bool, String, NumberList, StringList, Object };
 
 struct ParamSpec {
-  std::string path;            // dotted key path under `params`, e.g. "carrier.diameter"
+  std::string path;  // dotted key path under `params`, e.g. "carrier.diameter"
   ParamType type = ParamType::Number;
-  std::string unit;            // SI unit of the quantity ("m", "m/s", "rad", "J", "Pa", "kg/m^3", "m^3/s", ""=none)
-  std::string display_unit;    // unit used in docs and messages ("um", "deg", "L/min"); "" = unit
-  Json default_value;          // null = required
-  std::optional<double> min;   // inclusive bounds, in SI
+  std::string unit;  // SI unit of the quantity ("m", "m/s", "rad", "J", "Pa", "kg/m^3", "m^3/s", ""=none)
+  std::string display_unit;   // unit used in docs and messages ("um", "deg", "L/min"); "" = unit
+  Json default_value;         // null = required
+  std::optional<double> min;  // inclusive bounds, in SI
   std::optional<double> max;
   std::vector<std::string> choices;  // allowed values of a String (or each element of a StringList)
-  std::string doc;             // one line for `dpiflow stages` and docs/
+  std::string doc;                   // one line for `dpiflow stages` and docs/
 };
 
 // ---- typed result tables and the views over them ---------------------------------------------------------
@@ -54,14 +54,15 @@ struct ViewParamColumn {
 
 // One user-facing view: `key` + parameter columns + every column of `table` (+ attempt cost columns).
 struct ViewSpec {
-  std::string name;   // stable public name: impact, fragment, impact_series, surface, surface_coef, collision, ...
+  std::string
+      name;  // stable public name: impact, fragment, impact_series, surface, surface_coef, collision, ...
   std::string table;  // a TableSpec name of the same stage
   std::vector<ViewParamColumn> params;
   bool cost_columns = false;  // add wall_s, cpu_s, peak_rss_mb of the attempt that produced the result
   std::string doc;
 };
 
-// ---- what a stage is given -----------------------------------------------------------------------------------
+// ---- what a stage is given --------------------------------------------------------------------------------
 // Rows of one typed table: column names (as declared) and an array of rows, each an array of cells.
 struct Rows {
   std::vector<std::string> columns;
@@ -69,34 +70,34 @@ struct Rows {
 };
 
 struct UpstreamInput {
-  std::string name;           // the workflow task name ("impact", "surface"), or "<stage>" for a prerequisite
-  std::string stage;          // stage name
+  std::string name;   // the workflow task name ("impact", "surface"), or "<stage>" for a prerequisite
+  std::string stage;  // stage name
   std::string key;
-  Json params;                // canonical parameters of the upstream task
-  Json labels;                // flat {"carrier.diameter": 1e-4, ...}: swept/grouped values that identify it
-  Json result;                // its result document
+  Json params;  // canonical parameters of the upstream task
+  Json labels;  // flat {"carrier.diameter": 1e-4, ...}: swept/grouped values that identify it
+  Json result;  // its result document
   std::map<std::string, Rows> tables;  // its typed rows
-  std::string artefact_dir;   // directory holding its artefacts ("" if none)
+  std::string artefact_dir;            // directory holding its artefacts ("" if none)
 };
 
 struct StageInput {
   std::string stage;
   std::string key;
-  Json params;                         // canonical (defaults applied, SI units)
-  std::vector<UpstreamInput> upstream; // in the order of `needs` (prerequisite first)
-  std::string work_dir;                // scratch directory, private to this attempt
-  std::string artefact_dir;            // files written here are kept with the result (moved into the store)
+  Json params;                          // canonical (defaults applied, SI units)
+  std::vector<UpstreamInput> upstream;  // in the order of `needs` (prerequisite first)
+  std::string work_dir;                 // scratch directory, private to this attempt
+  std::string artefact_dir;             // files written here are kept with the result (moved into the store)
 };
 
-// ---- what a stage returns ------------------------------------------------------------------------------------
+// ---- what a stage returns ---------------------------------------------------------------------------------
 struct StageOutput {
-  Json result = Json::object();          // small summary document; every number must be finite
-  std::map<std::string, Rows> tables;     // rows for the stage's declared tables
-  std::vector<std::string> warnings;      // recorded with the attempt
+  Json result = Json::object();        // small summary document; every number must be finite
+  std::map<std::string, Rows> tables;  // rows for the stage's declared tables
+  std::vector<std::string> warnings;   // recorded with the attempt
 };
 
-// A stage reports a problem it detected (out-of-range case, unstable run, bad upstream data) by throwing this;
-// the task fails with the message, nothing is stored for it.
+// A stage reports a problem it detected (out-of-range case, unstable run, bad upstream data) by throwing
+// this; the task fails with the message, nothing is stored for it.
 class StageError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -110,30 +111,31 @@ class StageContext {
   virtual bool cancelled() const { return false; }
 };
 
-// ---- the declaration -----------------------------------------------------------------------------------------
+// ---- the declaration --------------------------------------------------------------------------------------
 struct Prerequisite {
-  std::string stage;                                  // e.g. "coating"
-  std::function<Json(const Json& params)> derive;     // canonical params of the prerequisite from ours
+  std::string stage;                               // e.g. "coating"
+  std::function<Json(const Json& params)> derive;  // canonical params of the prerequisite from ours
 };
 
 struct StageSpec {
   std::string name;
-  std::string version;       // bump when results change; part of every key
+  std::string version;  // bump when results change; part of every key
   std::string doc;
   std::vector<ParamSpec> params;
-  bool open_params = false;  // accept keys not in `params` (the `command` stage)
+  bool open_params = false;       // accept keys not in `params` (the `command` stage)
   Json presets = Json::object();  // named parameter sets, e.g. materials: {"lactose": {"density": 1590, ...}}
   std::vector<TableSpec> tables;
   std::vector<ViewSpec> views;
   std::optional<Prerequisite> prerequisite;
 
-  // Optional: canonicalise free-form parts of the params (e.g. quantities with units inside an Object param, such
-  // as a dem scene's particle list) after defaults and units, before hashing. Paths in Diagnostics are relative
-  // to params ("particles[3].diameter").
+  // Optional: canonicalise free-form parts of the params (e.g. quantities with units inside an Object param,
+  // such as a dem scene's particle list) after defaults and units, before hashing. Paths in Diagnostics are
+  // relative to params ("particles[3].diameter").
   std::function<Json(const Json& params, std::vector<Diagnostic>& problems)> normalize;
   // Cross-parameter checks after normalisation; append a Diagnostic (path relative to params) per problem.
   std::function<void(const Json& params, std::vector<Diagnostic>& problems)> check;
-  // Extra text folded into the version, computed from the params (the `command` stage hashes its program file).
+  // Extra text folded into the version, computed from the params (the `command` stage hashes its program
+  // file).
   std::function<std::string(const Json& params)> version_suffix;
 
   std::function<StageOutput(const StageInput&, StageContext&)> run;

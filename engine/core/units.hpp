@@ -8,10 +8,11 @@
 
 namespace dpiflow {
 
-// Parse `text` (a number, optionally followed by a unit) as a quantity of SI unit `si_unit` ("m", "m/s", "rad",
-// "J", "Pa", "kg/m^3", "m^3/s", "1/s", "rad/s", "N", "kg", "s", "J/m^2", "Pa*s", "" for dimensionless).
-// Returns the value in SI, or nullopt with *error set (unknown unit, wrong dimension, not a number), e.g.
-// "unit 'm/s' is a velocity, expected a length (m)" or "unknown unit 'umm' (did you mean 'um'?)".
+// Parse `text` (a number, optionally followed by a unit) as a quantity of SI unit `si_unit` ("m", "m/s",
+// "rad", "J", "Pa", "kg/m^3", "m^3/s", "1/s", "rad/s", "N", "kg", "s", "J/m^2", "Pa*s", "" for
+// dimensionless). Returns the value in SI, or nullopt with *error set (unknown unit, wrong dimension, not a
+// number), e.g. "unit 'm/s' is a velocity, expected a length (m)" or "unknown unit 'umm' (did you mean
+// 'um'?)".
 std::optional<double> parse_quantity(const std::string& text, const std::string& si_unit, std::string* error);
 
 // Same for a JSON value: a number (taken as SI) or a string with a unit. Throws std::invalid_argument.
@@ -24,6 +25,7 @@ std::optional<double> unit_factor(const std::string& unit, const std::string& si
 double canonical_double(double v);
 
 // Format an SI value in a display unit for messages and tables: format_quantity(1e-4, "um") == "100 um".
-std::string format_quantity(double si, const std::string& display_unit);  // (not "si_value": a macro of <signal.h>)
+std::string format_quantity(double si,
+                            const std::string& display_unit);  // (not "si_value": a macro of <signal.h>)
 
 }  // namespace dpiflow

@@ -160,8 +160,7 @@ RunSummary Scheduler::run() {
   const std::string spool = store_.spool_dir();
   const std::size_t n = wf_.tasks.size();
 
-  // ---- 1. what a dead coordinator left behind
-  // --------------------------------------------------------------
+  // ---- 1. what a dead coordinator left behind -------------------------------------------------------------
   auto lost = store_.close_lost_attempts();
   summary.lost = lost.size();
   summary.reconciled = reconcile_spool(store_, lost, opt_.host);
@@ -202,8 +201,7 @@ RunSummary Scheduler::run() {
     task_name[i] = std::uint32_t(it->second);
   }
 
-  // ---- 3. the DAG (downstream edges as one flat array)
-  // -----------------------------------------------------
+  // ---- 3. the DAG (downstream edges as one flat array) ----------------------------------------------------
   std::vector<TaskState> state(n);
   std::vector<std::vector<std::uint32_t>> up_idx(n);  // in-workflow upstream positions (-1 if outside)
   std::vector<std::uint32_t> down_off(n + 1, 0), down;
@@ -320,8 +318,7 @@ RunSummary Scheduler::run() {
   }
   propagate();
 
-  // ---- 4. run
-  // ----------------------------------------------------------------------------------------------
+  // ---- 4. run ---------------------------------------------------------------------------------------------
   Progress progress(opt_.progress, opt_.jobs);
   auto counts = [&]() {
     ProgressCounts c;

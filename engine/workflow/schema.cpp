@@ -13,8 +13,7 @@
 
 namespace dpiflow::wf {
 
-// ---- Schema
-// ------------------------------------------------------------------------------------------------
+// ---- Schema -----------------------------------------------------------------------------------------------
 Schema::Schema(const StageSpec& spec) : spec_(&spec) {
   children_[""];
   for (std::size_t i = 0; i < spec.params.size(); ++i) {
@@ -119,8 +118,7 @@ std::string Schema::hint(const std::string& path) const {
   return h.empty() ? "" : " (did you mean '" + h + "'?)";
 }
 
-// ---- one value against one declaration
-// ------------------------------------------------------------------------
+// ---- one value against one declaration --------------------------------------------------------------------
 namespace {
 
 std::string unit_text(const ParamSpec& p) {
@@ -335,8 +333,7 @@ Json default_value(const ParamSpec& p, Problems& problems) {
   return convert_param(p, *node, p.path + " (default)", problems);
 }
 
-// ---- presets, walk, defaults, hooks
-// -------------------------------------------------------------------------
+// ---- presets, walk, defaults, hooks -----------------------------------------------------------------------
 namespace {
 
 void set_json(Json& out, const std::string& dotted, Json v) {

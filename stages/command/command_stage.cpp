@@ -2,9 +2,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "engine/core/sha256.hpp"
 #include "stages/command/program.hpp"
 #include "stages/command/register.hpp"
-#include "engine/core/sha256.hpp"
 
 namespace dpiflow {
 namespace {

@@ -20,8 +20,7 @@ std::vector<bool> Expression::variables_used() const {
   return used;
 }
 
-// ---- parser (recursive descent)
-// ------------------------------------------------------------------------------
+// ---- parser (recursive descent) ---------------------------------------------------------------------------
 class Parser {
  public:
   Parser(Expression& e, const std::string& s) : e_(e), s_(s) {}
@@ -140,8 +139,7 @@ class Parser {
   std::size_t pos_ = 0;
 };
 
-// ---- linearity: every sub-expression as offset(x) + sum_j coef_j * basis_j(x), or "not linear"
-// -----------------
+// ---- linearity: every sub-expression as offset(x) + sum_j coef_j * basis_j(x), or "not linear" ------------
 struct LinearForm {
   bool ok = true;
   int offset = -1;           // node id of the coefficient-free part, -1 = 0

@@ -17,8 +17,9 @@
 // }
 // The stage also writes (additive, not read by from_json): "threshold_method", "threshold_note",
 // "release_level", "consistency" (how far the raw fits are from consistent), "n_points"; each surface carries
-// its diagnostics (std_errors, r2, adj_r2, rmse, cv_rmse, cond, solver, ceres_agreement, ...: docs/surfaces.md).
-// Between the threshold and the lowest fitted velocity, release ramps linearly (docs/surfaces.md).
+// its diagnostics (std_errors, r2, adj_r2, rmse, cv_rmse, cond, solver, ceres_agreement, ...:
+// docs/surfaces.md). Between the threshold and the lowest fitted velocity, release ramps linearly
+// (docs/surfaces.md).
 #pragma once
 #include <memory>
 #include <string>

@@ -169,8 +169,7 @@ StageOutput run_surface(const StageInput& in, StageContext& ctx) {
   if (params.contains("responses") && params["responses"].is_array())
     responses = params["responses"].get<std::vector<std::string>>();
 
-  // ---- gather the points, in a deterministic order
-  // ----------------------------------------------------------
+  // ---- gather the points, in a deterministic order --------------------------------------------------------
   std::vector<Point> pts;
   for (const auto& u : in.upstream) {
     Point pt;

@@ -132,8 +132,7 @@ bool mark_unusable(Section& sec, const ViewData& v, const std::vector<std::strin
   return false;
 }
 
-// ---- 1. fractions over time in an impact
-// -------------------------------------------------------------------
+// ---- 1. fractions over time in an impact ------------------------------------------------------------------
 Section impact_series(SectionContext& ctx) {
   Section sec = make_section("impact-series", "Fractions over time in an impact", {"impact_series"});
   const ViewData& v = ctx.view("impact_series");
@@ -205,8 +204,7 @@ Section impact_series(SectionContext& ctx) {
   return sec;
 }
 
-// ---- 2. fragment size distribution
-// -------------------------------------------------------------------------
+// ---- 2. fragment size distribution ------------------------------------------------------------------------
 Section fragments(SectionContext& ctx) {
   Section sec = make_section("fragments", "Fragment size distribution", {"fragment"});
   const ViewData& v = ctx.view("fragment");
@@ -272,8 +270,7 @@ Section fragments(SectionContext& ctx) {
   return sec;
 }
 
-// ---- 3. fractions against velocity and angle, with the fitted surfaces
-// -------------------------------------
+// ---- 3. fractions against velocity and angle, with the fitted surfaces ------------------------------------
 
 // The fitted surface of `response` as a map over (v, theta) with contour lines every 0.1 (the paper's Fig.
 // 7), and the measured means labelled at their points. `expr` is the gnuplot form of the raw fit in VV, TT,
@@ -446,8 +443,7 @@ Section surfaces(SectionContext& ctx) {
   return sec;
 }
 
-// ---- 4. impact velocity and angle distributions, impacts per carrier
-// ---------------------------------------
+// ---- 4. impact velocity and angle distributions, impacts per carrier --------------------------------------
 Section collisions(SectionContext& ctx) {
   Section sec = make_section("collisions",
                              "Impact velocity and angle distributions, impacts per carrier, per flow rate",
@@ -521,8 +517,7 @@ Section collisions(SectionContext& ctx) {
   return sec;
 }
 
-// ---- 5. carrier-wall against carrier-carrier collision energy over time
-// ------------------------------------
+// ---- 5. carrier-wall against carrier-carrier collision energy over time -----------------------------------
 Section energy(SectionContext& ctx) {
   Section sec = make_section("energy", "Carrier-wall against carrier-carrier collision energy over time",
                              {"collision"});
@@ -568,8 +563,7 @@ Section energy(SectionContext& ctx) {
   return sec;
 }
 
-// ---- 6 and 7. dispersion
-// -------------------------------------------------------------------------------------
+// ---- 6 and 7. dispersion ----------------------------------------------------------------------------------
 struct Disp {
   double d, q, u, fpf, lo, hi, fpe;
   std::int64_t carriers;

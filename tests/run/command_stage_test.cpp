@@ -1,8 +1,8 @@
 // The `command` stage in-process: stdin/stdout protocol, result.json fallback, failures, program hash.
 #include <gtest/gtest.h>
 
-#include "run_test_util.hpp"
 #include "engine/core/sha256.hpp"
+#include "run_test_util.hpp"
 
 namespace dpiflow::testing {
 namespace {
