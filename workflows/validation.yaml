@@ -30,4 +30,4 @@ tasks:
       - grid:
           velocity: [3.5 m/s, 7.1 m/s]     # 60 and 120 L/min [E], see above
           angle: [45 deg, 90 deg]
-          orientation: [0]
+          orientation: [0, 1, 2, 3]   # the paper's 4 random rotations per condition
