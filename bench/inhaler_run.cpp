@@ -6,12 +6,17 @@
 //               '{"flow": {"end_wall_through_flow": 0}}', for the sensitivity runs quoted in docs/)
 //               [--where]   (one untimed run; prints where the carriers still inside sit at the end and
 //               their mean velocity: the diagnosis in docs/inhaler.md)
+//               [--stats]   (one untimed run; prints the mechanism diagnostics of docs/inhaler.md: impacts per
+//               carrier split into wall and carrier-carrier, the normal-velocity spectrum of the wall impacts,
+//               how many follow the same carrier's previous wall impact within 1 ms (rebound chatter), where
+//               the carrier-carrier collisions happen, exit-time quantiles and a 0.1 s time series)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -79,13 +84,84 @@ void where(const inhaler::InhalerConfig& cfg) {
               static_cast<std::size_t>(std::count_if(tr.log().impacts.begin(), tr.log().impacts.end(),
                                                      [](const auto& e) { return !e.with_carrier; })));
 }
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))];
+}
+
+void stats(const inhaler::InhalerConfig& cfg) {
+  const auto log = inhaler::run_inhaler(cfg);
+  const auto& g = cfg.geometry;
+  const double N = std::max<std::size_t>(1, log.carriers.size());
+  std::size_t nw = 0, ncc = 0, chatter = 0, cc_band = 0, cc_repeat = 0, cc_slow = 0;
+  std::map<std::pair<int, int>, double> pair_last;
+  std::vector<double> vn, exits;
+  std::vector<double> last(log.carriers.size(), -1e300);
+  const double bin = 0.1;
+  const int nb = static_cast<int>(std::ceil(std::max(log.counters.end_time, bin) / bin));
+  std::vector<double> sw(nb), sc(nb), sx(nb), se_w(nb), se_c(nb);
+  for (const auto& ev : log.impacts) {  // time order
+    const int b = std::clamp(static_cast<int>(ev.t / bin), 0, nb - 1);
+    if (ev.with_carrier) {
+      ++ncc;
+      sc[b] += 0.5;
+      se_c[b] += 0.5 * ev.energy;
+      if (std::hypot(ev.x, ev.y) > g.chamber_radius - 1e-3 && ev.z > g.chamber_height - 1e-3) ++cc_band;
+      if (ev.vn < 1) ++cc_slow;
+      if (ev.carrier < ev.partner_id) {
+        auto [it, fresh] = pair_last.try_emplace({ev.carrier, ev.partner_id}, ev.t);
+        if (!fresh) {
+          if (ev.t - it->second < 1e-3) cc_repeat += 2;
+          it->second = ev.t;
+        }
+      }
+      continue;
+    }
+    ++nw;
+    sw[b] += 1;
+    se_w[b] += ev.energy;
+    vn.push_back(ev.vn);
+    if (ev.t - last[ev.carrier] < 1e-3) ++chatter;
+    last[ev.carrier] = ev.t;
+  }
+  for (const auto& c : log.carriers)
+    if (c.exited) {
+      exits.push_back(c.exit_time);
+      sx[std::clamp(static_cast<int>(c.exit_time / bin), 0, nb - 1)] += 1;
+    }
+  auto frac = [&](double lim) {
+    return vn.empty() ? 0.0 : double(std::count_if(vn.begin(), vn.end(), [&](double x) { return x < lim; })) /
+                                  vn.size();
+  };
+  double ew = 0, ec = 0;
+  for (int b = 0; b < nb; ++b) ew += se_w[b], ec += se_c[b];
+  std::printf("V %.0f m/s, %zu carriers, device time %.3f s (%s): exited %zu\n", cfg.inlet_velocity,
+              log.carriers.size(), log.counters.end_time, log.counters.end_reason.c_str(), exits.size());
+  std::printf("  per carrier: wall impacts %.1f, carrier-carrier collisions %.1f (log rows %.1f); "
+              "wall/carrier energy %.1f\n",
+              nw / N, ncc / 2 / N, log.impacts.size() / N, ec > 0 ? ew / ec : 0.0);
+  std::printf("  wall impacts: vn < 1 m/s %.3f, < 2 m/s %.3f, < 5 m/s %.3f; within 1 ms of the carrier's "
+              "previous wall impact %.3f\n",
+              frac(1), frac(2), frac(5), nw ? double(chatter) / nw : 0.0);
+  std::printf("  carrier-carrier collisions: in the corner band (within 1 mm of side wall and top) %.3f, "
+              "same pair again within 1 ms %.3f, vn < 1 m/s %.3f; micro contacts (< v_min) %ld; enduring wall "
+              "contacts %zu\n",
+              ncc ? double(cc_band) / ncc : 0.0, ncc ? double(cc_repeat) / ncc : 0.0,
+              ncc ? double(cc_slow) / ncc : 0.0, log.counters.micro_carrier_contacts, log.contacts.size());
+  std::printf("  exit time quantiles 1%% %.3f, 10%% %.3f, 50%% %.3f, 90%% %.3f s\n", quantile(exits, 0.01),
+              quantile(exits, 0.1), quantile(exits, 0.5), quantile(exits, 0.9));
+  std::printf("  per 0.1 s: t0 | wall impacts | carrier-carrier collisions | exits\n");
+  for (int b = 0; b < nb; ++b)
+    std::printf("    %.1f | %.0f | %.0f | %.0f\n", b * bin, sw[b], sc[b], sx[b]);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   int carriers = 1000, repeat = 3;
   double v = 40, end = 1.5;
   std::string model = "impulse";
-  bool pairs = true, show_where = false;
+  bool pairs = true, show_where = false, show_stats = false;
   int seed = 1;
   Json extra = Json::object();
   for (int i = 1; i < argc; ++i) {
@@ -112,6 +188,8 @@ int main(int argc, char** argv) {
       extra = Json::parse(next());
     else if (a == "--where")
       show_where = true;
+    else if (a == "--stats")
+      show_stats = true;
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
@@ -124,6 +202,10 @@ int main(int argc, char** argv) {
             {"collision", {{"model", model}, {"carrier_carrier", pairs}}}};
   p.merge_patch(extra);
   const auto cfg = inhaler::config_from_params(p);
+  if (show_stats) {
+    stats(cfg);
+    return 0;
+  }
   if (show_where) {
     where(cfg);
     return 0;
