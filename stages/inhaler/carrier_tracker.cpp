@@ -91,6 +91,7 @@ void CarrierTracker::add_carrier(const Eigen::Vector3d& x, const Eigen::Vector3d
 
 void CarrierTracker::inject_from_capsule() {
   const auto& cap = dev_.capsule();
+  const double t_empty = emptying_time(cfg_);
   for (int i = 0; i < cfg_.count; ++i) {
     double d = cfg_.diameter;
     if (cfg_.distribution == SizeDistribution::Uniform) {
@@ -102,7 +103,7 @@ void CarrierTracker::inject_from_capsule() {
       }
       d = std::clamp(d, cfg_.diameter_min, cfg_.diameter_max);
     }
-    const double ti = cfg_.count > 0 ? cfg_.injection_duration * i / cfg_.count : 0.0;
+    const double ti = cfg_.count > 0 ? t_empty * i / cfg_.count : 0.0;
     const int end = (i % 2 == 0) ? 1 : -1;
     const Eigen::Vector3d ax = cap.axis(ti);
     const Eigen::Vector3d side = Eigen::Vector3d::UnitZ().cross(ax);

@@ -1,6 +1,7 @@
 // Everything one stage II run needs, in SI units, built from the stage's canonical params
 // (inhaler_stage.cpp).
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -58,8 +59,13 @@ struct InhalerConfig {
   double wall_youngs_modulus = 2.4e9;  // device plastic (soft model)
   double wall_poisson = 0.37;
 
-  // injection from both capsule ends
-  double injection_duration = 0.2;         // s, carriers injected evenly over it, alternating ends
+  // injection from both capsule ends, evenly over the capsule emptying time (paper: "at prescribed intervals
+  // and velocities calculated from the spin speed of the capsule and empty time")
+  double injection_duration = 0;  // s; 0: the emptying time capsule_revolutions / spin rate (emptying_time())
+  // [E] revolutions the capsule turns while it empties: a fixed number of turns makes the emptying time fall as
+  // 1/Q (Coates 2005: emptying time correlated with flow [S]); 70 turns give 0.85 s at 40 m/s (4968 rpm), the
+  // end of the rise of the paper's collision counts (Fig. 8b), read as the end of the release
+  double capsule_revolutions = 70;
   double injection_radial_velocity = 0.5;  // m/s outward along the capsule axis, on top of omega x r
 
   // stepping and bookkeeping
@@ -70,5 +76,13 @@ struct InhalerConfig {
   double series_bin = 0.01;    // s, time-series bin width
   std::uint64_t seed = 1;
 };
+
+// The time over which the capsule releases its carriers: injection_duration if given (> 0), else
+// capsule_revolutions turns at the spin rate omega = 45 Q rpm.
+inline double emptying_time(const InhalerConfig& c) {
+  if (c.injection_duration > 0) return c.injection_duration;
+  const double omega = dem::capsule_omega(dem::flow_rate_from_inlet_velocity(c.geometry, c.inlet_velocity));
+  return omega != 0 ? c.capsule_revolutions * 2 * 3.14159265358979323846 / std::abs(omega) : 0.0;
+}
 
 }  // namespace dpiflow::inhaler

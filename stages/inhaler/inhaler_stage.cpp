@@ -225,7 +225,11 @@ std::vector<ParamSpec> schema() {
       num("collision.wall_poisson", "", "", d.wall_poisson, 0.0, 0.5, "device Poisson ratio (soft model)"));
   // injection and stepping
   p.push_back(num("injection.duration", "s", "s", d.injection_duration, 0.0, 100.0,
-                  "carriers leave the capsule ends evenly over this time, alternating ends [E]"));
+                  "carriers leave the capsule ends evenly over this time, alternating ends; 0: the capsule "
+                  "emptying time injection.capsule_revolutions / spin rate"));
+  p.push_back(num("injection.capsule_revolutions", "", "", d.capsule_revolutions, 1e-3, 1e5,
+                  "turns of the capsule while it empties (used when injection.duration is 0): 70 give 0.85 s "
+                  "at 40 m/s, the emptying time falls as 1/Q [E]"));
   p.push_back(num("injection.radial_velocity", "m/s", "m/s", d.injection_radial_velocity, 0.0, 100.0,
                   "outward speed along the capsule axis, added to the spin velocity omega x r [E]"));
   p.push_back(
@@ -379,6 +383,7 @@ InhalerConfig config_from_params(const Json& p) {
   c.wall_youngs_modulus = get_num(p, "collision.wall_youngs_modulus", c.wall_youngs_modulus);
   c.wall_poisson = get_num(p, "collision.wall_poisson", c.wall_poisson);
   c.injection_duration = get_num(p, "injection.duration", c.injection_duration);
+  c.capsule_revolutions = get_num(p, "injection.capsule_revolutions", c.capsule_revolutions);
   c.injection_radial_velocity = get_num(p, "injection.radial_velocity", c.injection_radial_velocity);
   c.end_time = get_num(p, "end_time", c.end_time);
   c.sync_step = get_num(p, "sync_step", c.sync_step);
@@ -426,6 +431,7 @@ StageOutput make_output(const InhalerConfig& cfg, const RunLog& log) {
   out.result["flow_rate"] = q;
   out.result["flow_rate_l_min"] = q * 60000.0;
   out.result["capsule_rpm"] = 45.0 * q * 60000.0;
+  out.result["injection_duration_s"] = emptying_time(cfg);
   out.result["region_names"] = dem::aerolizer_region_names();
 
   Rows col;
@@ -481,7 +487,7 @@ StageOutput make_output(const InhalerConfig& cfg, const RunLog& log) {
 StageSpec inhaler_stage_spec() {
   StageSpec s;
   s.name = "inhaler";
-  s.version = "1";
+  s.version = "2";  // 2: carriers released over the capsule emptying time (was 0.2 s)
   s.doc = "stage II: carriers from the spinning capsule through the Aerolizer's swirl, every impact logged";
   s.params = schema();
   auto C = [](const std::string& n, ColumnType t, const std::string& doc) { return ColumnSpec{n, t, doc}; };
