@@ -22,6 +22,7 @@
 
 #include "stages/inhaler/carrier_tracker.hpp"
 #include "stages/inhaler/inhaler_stage.hpp"
+#include "stages/inhaler/inhaler_stats.hpp"
 
 using namespace dpiflow;
 
@@ -149,6 +150,12 @@ void stats(const inhaler::InhalerConfig& cfg) {
               "contacts %zu\n",
               ncc ? double(cc_band) / ncc : 0.0, ncc ? double(cc_repeat) / ncc : 0.0,
               ncc ? double(cc_slow) / ncc : 0.0, log.counters.micro_carrier_contacts, log.contacts.size());
+  const auto sum = inhaler::summarize(log, cfg.series_bin);
+  std::printf("  wall impact velocity %.3f +- %.3f m/s (sd), below 45 deg %.3f; residence median %.3f s; "
+              "retained %d, lost %d\n",
+              sum["impact_velocity_m_s"]["mean"].get<double>(), sum["impact_velocity_m_s"]["sd"].get<double>(),
+              sum["fraction_below_45_deg"].get<double>(), sum["residence_time_s"]["median"].get<double>(),
+              sum["retained"].get<int>(), sum["lost"].get<int>());
   std::printf("  exit time quantiles 1%% %.3f, 10%% %.3f, 50%% %.3f, 90%% %.3f s\n", quantile(exits, 0.01),
               quantile(exits, 0.1), quantile(exits, 0.5), quantile(exits, 0.9));
   std::printf("  per 0.1 s: t0 | wall impacts | carrier-carrier collisions | exits\n");
