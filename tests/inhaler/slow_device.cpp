@@ -1,16 +1,19 @@
 // Whole-device stage II runs: the paper's qualitative findings (docs/inhaler.md "What it reproduces").
 // Each test prints the figures it checks, so the docs table can quote one run:
 //   build-inh/tests/test_inhaler_slow --gtest_filter='InhalerDevice.*'
+// Carriers leave the capsule over its emptying time (injection.capsule_revolutions: 0.85 s at 40 m/s).
 // Asserted (reproduced): no carrier lost; carriers leave (exit fraction >= 0.9 by 1.5 s); most impacts below
-// 45 deg; wall-impact counts rise, then fall once carriers leave; with higher inlet velocity a faster, wider
-// impact velocity distribution; 1,000 and 2,000 carriers give the same mean impact velocity within its
-// statistical error (tolerance below). Only partly reproduced, so asserted weaker than the paper and printed:
-// carrier-wall energy > 20 x carrier-carrier (asserted > 10; 20.0 at 1,000 carriers, 15.4 at 2,000). Not
-// reproduced, printed only (docs/inhaler.md): fewer impacts per carrier at higher inlet velocity (they rise),
-// impacts per carrier independent of the carrier count (carrier-carrier impacts grow with the loading).
+// 45 deg; wall-impact counts rise, then fall once carriers leave, with the peak at 0.6-1.0 s and fewer than 10 %
+// of the carriers out before 0.5 s (paper: exits from about 0.85 s); carrier-wall energy > 20 x carrier-carrier
+// for 1,000 carriers at 30, 40 and 50 m/s; with higher inlet velocity a faster, wider impact velocity
+// distribution; 1,000 and 2,000 carriers give the same mean impact velocity within its statistical error
+// (tolerance below). Printed only, not reproduced (docs/inhaler.md): fewer carrier-device impacts per carrier
+// at higher inlet velocity (they rise), counts and energy ratio independent of the carrier count (carrier-
+// carrier collisions grow with the loading; energy ratio 18 at 2,000 carriers, asserted > 10 there).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -45,6 +48,15 @@ double se(const Json& m) {
 double exit_fraction(const Json& r) {
   return r["exited"].get<double>() / std::max(1.0, r["carriers"].get<double>());
 }
+// Fraction of the carriers that have left before time t (10 ms exit series).
+double exited_before(const Json& r, double t) {
+  const auto& ts = r["time_series"]["t_s"];
+  const auto& ex = r["time_series"]["exits"];
+  double n = 0;
+  for (std::size_t i = 0; i < ts.size(); ++i)
+    if (ts[i].get<double>() < t) n += ex[i].get<double>();
+  return n / std::max(1.0, r["carriers"].get<double>());
+}
 // Wall impacts per 50 ms window.
 std::vector<double> windows(const Json& r) {
   const auto& wc = r["time_series"]["wall_count"];
@@ -71,7 +83,7 @@ TEST(InhalerDevice, DefaultRunShowsThePapersFindings) {
       r["residence_time_s"]["median"].get<double>());
   EXPECT_EQ(r["lost"].get<int>(), 0);
   EXPECT_GE(exit_fraction(r), 0.9) << "carriers must leave";
-  EXPECT_GT(r["energy_wall_to_carrier"].get<double>(), 10.0);  // paper: > 20 (docs/inhaler.md)
+  EXPECT_GT(r["energy_wall_to_carrier"].get<double>(), 20.0);  // paper: > 20
   EXPECT_GT(r["fraction_below_45_deg"].get<double>(), 0.5);
   EXPECT_GT(r["carrier_impacts"].get<int>(), 0);
   // counts rise, then fall once the carriers leave
@@ -82,6 +94,12 @@ TEST(InhalerDevice, DefaultRunShowsThePapersFindings) {
               w[peak], long(peak), w.size(), 0.05 * peak, 0.05 * (peak + 1), w.back());
   EXPECT_GT(peak, 0);
   EXPECT_LT(w.back(), 0.2 * w[peak]);
+  // the paper: counts rise to about 0.85 s, when the carriers start to leave
+  std::printf("emptying time %.3f s; exited before 0.5 s %.3f, before 0.85 s %.3f\n",
+              r["injection_duration_s"].get<double>(), exited_before(r, 0.5), exited_before(r, 0.85));
+  EXPECT_GE(0.05 * peak, 0.6);
+  EXPECT_LT(0.05 * peak, 1.0);
+  EXPECT_LT(exited_before(r, 0.5), 0.1);
 }
 
 // Two carrier counts agree within their statistical error: the difference of the means must lie within
@@ -91,8 +109,9 @@ TEST(InhalerDevice, DefaultRunShowsThePapersFindings) {
 // carriers) are printed: they grow with the loading (carrier-carrier impacts), not reproduced. 8,000 carriers
 // are too slow for CI (bench/README-inhaler.md); 2,000 is the second count.
 TEST(InhalerDevice, OneAndTwoThousandCarriersAgree) {
-  const Json& a = default_run();
-  const Json b = run_summary(40, 2000, 1.5, 2);
+  auto fb = std::async(std::launch::async, [] { return run_summary(40, 2000, 1.5, 2); });
+  const Json& a = default_run();  // computed meanwhile unless an earlier test did
+  const Json b = fb.get();
   EXPECT_EQ(b["lost"].get<int>(), 0);
   for (const char* key : {"impacts_per_carrier", "wall_impacts_per_carrier", "impact_velocity_m_s"}) {
     const double d = mean(b[key]) - mean(a[key]);
@@ -113,18 +132,23 @@ TEST(InhalerDevice, OneAndTwoThousandCarriersAgree) {
       b["energy_wall_to_carrier"].get<double>());
   EXPECT_GE(exit_fraction(b), 0.9);
   EXPECT_LT(d, tol);
+  EXPECT_GT(b["energy_wall_to_carrier"].get<double>(), 10.0);  // paper: > 20; 18 here (docs/inhaler.md)
 }
 
 TEST(InhalerDevice, InletVelocitySweep30And50) {
-  const Json a = run_summary(30, 1000), b = run_summary(50, 1000);
+  // the two runs are independent pure functions of their params: run them side by side (2 cores)
+  auto fa = std::async(std::launch::async, [] { return run_summary(30, 1000); });
+  const Json b = run_summary(50, 1000);
+  const Json a = fa.get();
   std::printf(
-      "30 m/s: exit fraction %.3f, impact %.2f +- %.2f m/s, %.1f +- %.1f (SE) impacts/carrier, energy ratio "
-      "%.1f\n50 m/s: exit fraction %.3f, impact %.2f +- %.2f m/s, %.1f +- %.1f (SE) impacts/carrier, energy "
-      "ratio %.1f\n",
+      "30 m/s: exit fraction %.3f, impact %.2f +- %.2f m/s, %.1f +- %.1f (SE) impacts/carrier (wall %.1f +- "
+      "%.1f), energy ratio %.1f\n50 m/s: exit fraction %.3f, impact %.2f +- %.2f m/s, %.1f +- %.1f (SE) "
+      "impacts/carrier (wall %.1f +- %.1f), energy ratio %.1f\n",
       exit_fraction(a), mean(a["impact_velocity_m_s"]), sd(a["impact_velocity_m_s"]),
-      mean(a["impacts_per_carrier"]), se(a["impacts_per_carrier"]), a["energy_wall_to_carrier"].get<double>(),
-      exit_fraction(b), mean(b["impact_velocity_m_s"]), sd(b["impact_velocity_m_s"]),
-      mean(b["impacts_per_carrier"]), se(b["impacts_per_carrier"]),
+      mean(a["impacts_per_carrier"]), se(a["impacts_per_carrier"]), mean(a["wall_impacts_per_carrier"]),
+      se(a["wall_impacts_per_carrier"]), a["energy_wall_to_carrier"].get<double>(), exit_fraction(b),
+      mean(b["impact_velocity_m_s"]), sd(b["impact_velocity_m_s"]), mean(b["impacts_per_carrier"]),
+      se(b["impacts_per_carrier"]), mean(b["wall_impacts_per_carrier"]), se(b["wall_impacts_per_carrier"]),
       b["energy_wall_to_carrier"].get<double>());
   EXPECT_EQ(a["lost"].get<int>(), 0);
   EXPECT_EQ(b["lost"].get<int>(), 0);
@@ -133,5 +157,9 @@ TEST(InhalerDevice, InletVelocitySweep30And50) {
   EXPECT_GT(sd(b["impact_velocity_m_s"]), sd(a["impact_velocity_m_s"]));
   EXPECT_GE(exit_fraction(a), 0.9);
   EXPECT_GE(exit_fraction(b), 0.9);
-  // not reproduced (printed above): the paper's fall of the impacts per carrier with V; here they rise
+  // carrier-wall energy > 20 x carrier-carrier at every inlet velocity (1,000 carriers)
+  EXPECT_GT(a["energy_wall_to_carrier"].get<double>(), 20.0);
+  EXPECT_GT(b["energy_wall_to_carrier"].get<double>(), 20.0);
+  // not reproduced (printed above): the paper's fall of the carrier-device impacts per carrier with V; here
+  // they rise, also for lone carriers (docs/inhaler.md)
 }
