@@ -26,7 +26,8 @@ inline double root(double x) {
 struct ContactHistory {
   Vec3 xi = Vec3::Zero();   // tangential spring displacement (Mindlin), m
   double s = 0;             // JKR: sqrt of the last step's contact radius (0 = not in JKR contact), m^(1/2)
-  double s_prev = 0;        // JKR: the same one step earlier (0 = none): the root is extrapolated from both
+  double s_prev = 0;        // JKR: the same one step earlier (0 = none): the root is extrapolated from these
+  double s_prev2 = 0;       // JKR: the same two steps earlier (0 = none)
   double jkr_sf = 0;        // JKR: s_f = (R* c / 4)^(1/3) of this contact, computed when it forms
   double t_start = -1;      // log only: time the contact started (-1 = not in contact)
   double peak_overlap = 0;  // log only

@@ -96,18 +96,21 @@ inline void jkr_constants(const PairParams& p, double r_star, ContactHistory& h)
   if (c.delta < -0.75 * p.jkr_c * s_f) {  // delta_f
     h.s = 0;
     h.s_prev = 0;
+    h.s_prev2 = 0;
     h.jkr_sf = 0;
     return;
   }
   c.touching = true;
-  // start from the linear extrapolation of the last two roots (s moves smoothly during a contact), which
-  // usually leaves one Newton step; any start above s_f converges
+  // start from the quadratic extrapolation of the last three roots (the linear one of the last two while there
+  // are only two): s moves smoothly during a contact, so that usually leaves one Newton step; any start above
+  // s_f converges
   double guess = h.s;
   if (h.s_prev > 0) {
-    const double e = 2 * h.s - h.s_prev;
+    const double e = h.s_prev2 > 0 ? 3 * (h.s - h.s_prev) + h.s_prev2 : 2 * h.s - h.s_prev;
     if (e > s_f) guess = e;
   }
   const double s = jkr_root(rc, s_f, r, c.delta, guess);
+  h.s_prev2 = h.s_prev;
   h.s_prev = h.s;
   h.s = s;
   c.sqrt_a = s;
