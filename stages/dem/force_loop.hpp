@@ -175,6 +175,7 @@ void System::compute_forces() {
     const int* pi = list_.pi.data();
     const int* pj = list_.pj.data();
     ContactHistory* hist = list_.hist.data();
+    const double* cut2 = list_.cut2.data();
     near_.resize(npairs);
     int* near = near_.data();
     std::size_t nn = 0;
@@ -182,8 +183,7 @@ void System::compute_forces() {
       const auto i = static_cast<std::size_t>(pi[k]), j = static_cast<std::size_t>(pj[k]);
       const double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1],
                    d2 = x[3 * i + 2] - x[3 * j + 2];
-      const double lim = rad[i] + rad[j] + range;
-      const bool in = d0 * d0 + d1 * d1 + d2 * d2 <= lim * lim;
+      const bool in = d0 * d0 + d1 * d1 + d2 * d2 <= cut2[k];
       near[nn] = static_cast<int>(k);
       nn += in ? 1 : 0;
       if constexpr (kHistory)

@@ -145,6 +145,12 @@ void NeighborList::build(const Particles& p, const std::vector<int>& members) {
   pi.swap(npi_);
   pj.swap(npj_);
   hist.swap(nhist_);
+  cut2.resize(pi.size());
+  for (std::size_t k = 0; k < pi.size(); ++k) {
+    const auto i = static_cast<std::size_t>(pi[k]), j = static_cast<std::size_t>(pj[k]);
+    const double lim = p.radius[i] + p.radius[j] + range_;
+    cut2[k] = lim * lim;
+  }
 }
 
 }  // namespace dpiflow::dem

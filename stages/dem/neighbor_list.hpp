@@ -24,9 +24,11 @@ class NeighborList {
   double skin() const { return skin_; }
   long builds() const { return builds_; }
 
-  // pairs (i < j) sorted by (i, j), with their history
+  // pairs (i < j) sorted by (i, j), with their history and (r_i + r_j + range)^2, the squared centre
+  // distance within which the pair interacts (radii and range are fixed between builds)
   std::vector<int> pi, pj;
   std::vector<ContactHistory> hist;
+  std::vector<double> cut2;
 
  private:
   double range_ = 0, skin_ = 0;
