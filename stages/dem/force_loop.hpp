@@ -17,28 +17,6 @@
 
 namespace dpiflow::dem {
 
-// The constants of a contact (ContactHistory): computed when it may form and when 1/m_i + 1/m_j changed, with
-// the same expressions the loop evaluated every step before they were cached (the values are identical).
-template <unsigned F, bool Wall>
-inline void System::contact_constants(ContactHistory& h, const PairParams& p, double ri, double rj,
-                                      double inv_m, double mass_i) const {
-  h.inv_m = inv_m;
-  if constexpr (Wall)
-    h.r_star = ri;
-  else
-    h.r_star = ri * rj / (ri + rj);
-  h.m_star = inv_m > 0 ? 1.0 / inv_m : mass_i;
-  if constexpr ((F & kDamping) != 0) h.c_dn = effects::damping_coefficient(p, h.m_star);
-  if constexpr ((F & kMindlin) != 0) h.c_dt = effects::mindlin_damping_coefficient(p, h.m_star);
-  if constexpr ((F & kJkr) != 0) effects::jkr_constants(p, h.r_star, h);
-  if constexpr ((F & kVdw) != 0) {
-    if constexpr (Wall)
-      h.f_vdw = effects::vdw_sphere_plane(p.hamaker, ri, options.h_min);
-    else
-      h.f_vdw = effects::vdw_sphere_sphere(p.hamaker, ri, rj, options.h_min);
-  }
-}
-
 // One pair (Wall = false) or sphere-wall contact (Wall = true: 1/R_j = 1/m_j = 0). n points from j to i.
 template <unsigned F, bool Wall>
 [[gnu::always_inline]] inline void System::interact(int i, int j, const double* n, double gap, double rj,
@@ -51,22 +29,14 @@ template <unsigned F, bool Wall>
   c.p = &materials.pair(P.material[ui], mat_j);
   c.n = Vec3(n[0], n[1], n[2]);
   c.delta = -gap;
+  if constexpr (Wall)
+    c.r_star = ri;
+  else
+    c.r_star = ri * rj / (ri + rj);
   const double inv_m = P.inv_mass[ui] + inv_mj;
-  if constexpr ((F & (kHertz | kJkr)) != 0) {
-    // the normal law can only find contact on overlap (hertz) or on overlap or an existing contact (JKR, which
-    // keeps it down to delta_f); only then are the contact's constants needed
-    bool may_touch = c.delta > 0;
-    if constexpr ((F & kJkr) != 0) may_touch = c.delta >= 0 || h.s > 0;
-    if (may_touch) {
-      if (h.inv_m != inv_m) contact_constants<F, Wall>(h, *c.p, ri, rj, inv_m, P.mass[ui]);
-      c.r_star = h.r_star;
-      c.m_star = h.m_star;
-      c.c_dn = h.c_dn;
-      c.c_dt = h.c_dt;
-      if constexpr ((F & kHertz) != 0) effects::hertz(c);
-      if constexpr ((F & kJkr) != 0) effects::jkr(c, h);
-    }
-  }
+  c.m_star = inv_m > 0 ? 1.0 / inv_m : P.mass[ui];
+  if constexpr ((F & kHertz) != 0) effects::hertz(c);
+  if constexpr ((F & kJkr) != 0) effects::jkr(c, h);
   double ft[3] = {0, 0, 0};
   if constexpr ((F & (kHertz | kJkr)) != 0) {
     if (c.touching) {
@@ -82,7 +52,8 @@ template <unsigned F, bool Wall>
       if constexpr ((F & kDamping) != 0) effects::damping(c, vn);
       if constexpr ((F & kMindlin) != 0) {
         const double vt[3] = {vr0 - vn * n[0], vr1 - vn * n[1], vr2 - vn * n[2]};
-        effects::mindlin_xyz(h.xi.data(), n, vt, c.p->mu_s, c.p->g_star, c.c_dt, c.a, c.sqrt_a, c.load, dt_,
+        effects::mindlin_xyz(h.xi.data(), n, vt, c.p->mu_s, c.p->g_star,
+                             effects::mindlin_damping_coefficient(*c.p, c.m_star), c.a, c.sqrt_a, c.load, dt_,
                              ft);
       }
       if constexpr ((F & kRolling) != 0)
@@ -105,15 +76,11 @@ template <unsigned F, bool Wall>
   }
   if constexpr ((F & kVdw) != 0) {
     if (gap <= options.h_cut && c.p->hamaker > 0) {
-      if (gap <= options.h_min && h.inv_m == inv_m) {
-        c.fn -= h.f_vdw;  // F(h_min), cached with the contact's constants
-      } else {
-        const double h_eff = std::max(gap, options.h_min);
-        if constexpr (Wall)
-          c.fn -= effects::vdw_sphere_plane(c.p->hamaker, ri, h_eff);
-        else
-          c.fn -= effects::vdw_sphere_sphere(c.p->hamaker, ri, rj, h_eff);
-      }
+      const double h_eff = std::max(gap, options.h_min);
+      if constexpr (Wall)
+        c.fn -= effects::vdw_sphere_plane(c.p->hamaker, ri, h_eff);
+      else
+        c.fn -= effects::vdw_sphere_sphere(c.p->hamaker, ri, rj, h_eff);
     }
   }
   if constexpr ((F & kMindlin) == 0) {

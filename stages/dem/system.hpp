@@ -106,9 +106,6 @@ class System {
   void release(ContactHistory& h, int i, int j);
   void embed(std::size_t i);
   template <unsigned F, bool Wall>
-  void contact_constants(ContactHistory& h, const PairParams& p, double ri, double rj, double inv_m,
-                         double mass_i) const;
-  template <unsigned F, bool Wall>
   void interact(int i, int j, const double* n, double gap, double rj, const double* vj, const double* wj,
                 double inv_mj, double inv_ij, int mat_j, ContactHistory& h);
 

@@ -32,19 +32,6 @@ struct ContactHistory {
   double t_start = -1;      // log only: time the contact started (-1 = not in contact)
   double peak_overlap = 0;  // log only
   double peak_force = 0;    // log only: peak normal force, N
-  // Per-contact constants, computed by the force loop when the contact may form (overlap, or an existing JKR
-  // contact) and again whenever the pair's 1/m_i + 1/m_j differs from `inv_m` (a particle embedded or fixed
-  // during the contact). Radii and the material pair table do not change between System::init() calls
-  // (init() starts every history afresh), so the inverse masses are the only input that can change.
-  double inv_m = -1;   // the 1/m_i + 1/m_j the constants below were computed for (-1 = not computed)
-  double r_star = 0;   // R*
-  double m_star = 0;   // m*
-  double c_dn = 0;     // normal damping coefficient without sqrt(a): c_n sqrt(6 m* E*) (damping.hpp)
-  double c_dt = 0;     // tangential damping coefficient without sqrt(a): 2 c_t sqrt(8 G* m*) (mindlin.hpp)
-  double f_vdw = 0;    // vdW force at h_min (the constant force below h_min; vdw.hpp)
-  double jkr_rc = 0;   // JKR: R* c = R* sqrt(2 pi w / E*) (jkr.hpp)
-  double jkr_kr = 0;   // JKR: 4 E* / (3 R*), the elastic term of the force over a^3
-  double jkr_2fc = 0;  // JKR: 2 F_c = 3 pi w R*
   bool live = false;        // set by the force loop while touching; cleared (with everything) on release
   bool active() const { return live || s > 0 || t_start >= 0 || xi.x() != 0 || xi.y() != 0 || xi.z() != 0; }
 };
@@ -60,8 +47,6 @@ struct ContactState {
   double delta = 0;   // overlap (= -gap)
   double r_star = 0;  // R*
   double m_star = 0;  // m*
-  double c_dn = 0;    // c_n sqrt(6 m* E*) (damping.hpp)
-  double c_dt = 0;    // 2 c_t sqrt(8 G* m*) (mindlin.hpp)
   // outputs
   bool touching = false;
   double a = 0;            // contact radius

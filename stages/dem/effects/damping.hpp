@@ -15,9 +15,8 @@ inline double damping_coefficient(const PairParams& p, double m_star) {
   return p.c_n * root(6.0 * m_star * p.e_star);
 }
 
-// c.c_dn = damping_coefficient() of the contact (the force loop caches it per contact)
 inline void damping(ContactState& c, double v_n) {
-  c.fn -= c.c_dn * c.sqrt_a * v_n;
+  c.fn -= damping_coefficient(*c.p, c.m_star) * c.sqrt_a * v_n;
 }
 
 }  // namespace dpiflow::dem::effects

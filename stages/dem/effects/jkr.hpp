@@ -64,14 +64,7 @@ inline double jkr_force(double e_star, double r_star, double w, double a) {
   return 4 * e_star * a3 / (3 * r_star) - root(8 * std::numbers::pi * w * e_star * a3);
 }
 
-// The constants jkr() takes from the history, computed when the contact may form (force_loop.hpp).
-inline void jkr_constants(const PairParams& p, double r_star, ContactHistory& h) {
-  h.jkr_rc = r_star * p.jkr_c;
-  h.jkr_kr = (4.0 / 3.0) * p.e_star / r_star;
-  h.jkr_2fc = 3 * std::numbers::pi * p.work * r_star;
-}
-
-// h.s > 0 marks an existing contact; h.xi is the Mindlin spring; h's constants are set (jkr_constants). s_f and delta_f follow from R* and the
+// h.s > 0 marks an existing contact; h.xi is the Mindlin spring. s_f and delta_f follow from R* and the
 // pair's c = sqrt(2 pi w / E*): delta_f = -(3/4) c s_f (where f(s_f) = 0).
 [[gnu::always_inline]] inline void jkr(ContactState& c, ContactHistory& h) {
   const PairParams& p = *c.p;
@@ -90,7 +83,7 @@ inline void jkr_constants(const PairParams& p, double r_star, ContactHistory& h)
     return;
   }
   if (h.s <= 0 && c.delta < 0) return;  // not in contact; contact forms at delta >= 0
-  const double rc = h.jkr_rc;
+  const double rc = r * p.jkr_c;
   if (h.s <= 0 || h.jkr_sf <= 0) h.jkr_sf = std::cbrt(rc * 0.25);  // constant for the contact: cached
   const double s_f = h.jkr_sf;
   if (c.delta < -0.75 * p.jkr_c * s_f) {  // delta_f
@@ -116,9 +109,9 @@ inline void jkr_constants(const PairParams& p, double r_star, ContactHistory& h)
   c.sqrt_a = s;
   c.a = s * s;
   const double s3 = c.a * s;
-  const double f = h.jkr_kr * s3 * s3 - p.jkr_k * s3;
+  const double f = (4.0 / 3.0) * p.e_star * s3 * s3 / r - p.jkr_k * s3;
   c.fn += f;
-  c.load = std::abs(f + h.jkr_2fc);  // |F + 2 F_c|
+  c.load = std::abs(f + 3 * std::numbers::pi * p.work * r);  // |F + 2 F_c|
 }
 
 }  // namespace dpiflow::dem::effects

@@ -84,11 +84,10 @@ inline double mindlin_damping_coefficient(const PairParams& p, double m_star) {
   xi[2] = x2;
 }
 
-// c.c_dt = mindlin_damping_coefficient() of the contact (the force loop caches it per contact)
 inline void mindlin(ContactState& c, ContactHistory& h, const Vec3& v_t, double dt) {
   double f[3];
-  mindlin_xyz(h.xi.data(), c.n.data(), v_t.data(), c.p->mu_s, c.p->g_star, c.c_dt, c.a, c.sqrt_a, c.load,
-              dt, f);
+  mindlin_xyz(h.xi.data(), c.n.data(), v_t.data(), c.p->mu_s, c.p->g_star,
+              mindlin_damping_coefficient(*c.p, c.m_star), c.a, c.sqrt_a, c.load, dt, f);
   c.ft = Vec3(f[0], f[1], f[2]);
 }
 
