@@ -6,10 +6,11 @@
 //               '{"flow": {"end_wall_through_flow": 0}}', for the sensitivity runs quoted in docs/)
 //               [--where]   (one untimed run; prints where the carriers still inside sit at the end and
 //               their mean velocity: the diagnosis in docs/inhaler.md)
-//               [--stats]   (one untimed run; prints the mechanism diagnostics of docs/inhaler.md: impacts per
-//               carrier split into wall and carrier-carrier, the normal-velocity spectrum of the wall impacts,
-//               how many follow the same carrier's previous wall impact within 1 ms (rebound chatter), where
-//               the carrier-carrier collisions happen, exit-time quantiles and a 0.1 s time series)
+//               [--stats]   (one untimed run; prints the mechanism diagnostics of docs/inhaler.md: impacts
+//               per carrier split into wall and carrier-carrier, the normal-velocity spectrum of the wall
+//               impacts, how many follow the same carrier's previous wall impact within 1 ms (rebound
+//               chatter), where the carrier-carrier collisions happen, exit-time quantiles and a 0.1 s time
+//               series)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -132,35 +133,39 @@ void stats(const inhaler::InhalerConfig& cfg) {
       sx[std::clamp(static_cast<int>(c.exit_time / bin), 0, nb - 1)] += 1;
     }
   auto frac = [&](double lim) {
-    return vn.empty() ? 0.0 : double(std::count_if(vn.begin(), vn.end(), [&](double x) { return x < lim; })) /
-                                  vn.size();
+    return vn.empty()
+               ? 0.0
+               : double(std::count_if(vn.begin(), vn.end(), [&](double x) { return x < lim; })) / vn.size();
   };
   double ew = 0, ec = 0;
   for (int b = 0; b < nb; ++b) ew += se_w[b], ec += se_c[b];
   std::printf("V %.0f m/s, %zu carriers, device time %.3f s (%s): exited %zu\n", cfg.inlet_velocity,
               log.carriers.size(), log.counters.end_time, log.counters.end_reason.c_str(), exits.size());
-  std::printf("  per carrier: wall impacts %.1f, carrier-carrier collisions %.1f (log rows %.1f); "
-              "wall/carrier energy %.1f\n",
-              nw / N, ncc / 2 / N, log.impacts.size() / N, ec > 0 ? ew / ec : 0.0);
-  std::printf("  wall impacts: vn < 1 m/s %.3f, < 2 m/s %.3f, < 5 m/s %.3f; within 1 ms of the carrier's "
-              "previous wall impact %.3f\n",
-              frac(1), frac(2), frac(5), nw ? double(chatter) / nw : 0.0);
-  std::printf("  carrier-carrier collisions: in the corner band (within 1 mm of side wall and top) %.3f, "
-              "same pair again within 1 ms %.3f, vn < 1 m/s %.3f; micro contacts (< v_min) %ld; enduring wall "
-              "contacts %zu\n",
-              ncc ? double(cc_band) / ncc : 0.0, ncc ? double(cc_repeat) / ncc : 0.0,
-              ncc ? double(cc_slow) / ncc : 0.0, log.counters.micro_carrier_contacts, log.contacts.size());
+  std::printf(
+      "  per carrier: wall impacts %.1f, carrier-carrier collisions %.1f (log rows %.1f); "
+      "wall/carrier energy %.1f\n",
+      nw / N, ncc / 2 / N, log.impacts.size() / N, ec > 0 ? ew / ec : 0.0);
+  std::printf(
+      "  wall impacts: vn < 1 m/s %.3f, < 2 m/s %.3f, < 5 m/s %.3f; within 1 ms of the carrier's "
+      "previous wall impact %.3f\n",
+      frac(1), frac(2), frac(5), nw ? double(chatter) / nw : 0.0);
+  std::printf(
+      "  carrier-carrier collisions: in the corner band (within 1 mm of side wall and top) %.3f, "
+      "same pair again within 1 ms %.3f, vn < 1 m/s %.3f; micro contacts (< v_min) %ld; enduring wall "
+      "contacts %zu\n",
+      ncc ? double(cc_band) / ncc : 0.0, ncc ? double(cc_repeat) / ncc : 0.0,
+      ncc ? double(cc_slow) / ncc : 0.0, log.counters.micro_carrier_contacts, log.contacts.size());
   const auto sum = inhaler::summarize(log, cfg.series_bin);
-  std::printf("  wall impact velocity %.3f +- %.3f m/s (sd), below 45 deg %.3f; residence median %.3f s; "
-              "retained %d, lost %d\n",
-              sum["impact_velocity_m_s"]["mean"].get<double>(), sum["impact_velocity_m_s"]["sd"].get<double>(),
-              sum["fraction_below_45_deg"].get<double>(), sum["residence_time_s"]["median"].get<double>(),
-              sum["retained"].get<int>(), sum["lost"].get<int>());
+  std::printf(
+      "  wall impact velocity %.3f +- %.3f m/s (sd), below 45 deg %.3f; residence median %.3f s; "
+      "retained %d, lost %d\n",
+      sum["impact_velocity_m_s"]["mean"].get<double>(), sum["impact_velocity_m_s"]["sd"].get<double>(),
+      sum["fraction_below_45_deg"].get<double>(), sum["residence_time_s"]["median"].get<double>(),
+      sum["retained"].get<int>(), sum["lost"].get<int>());
   std::printf("  exit time quantiles 1%% %.3f, 10%% %.3f, 50%% %.3f, 90%% %.3f s\n", quantile(exits, 0.01),
               quantile(exits, 0.1), quantile(exits, 0.5), quantile(exits, 0.9));
   std::printf("  per 0.1 s: t0 | wall impacts | carrier-carrier collisions | exits\n");
-  for (int b = 0; b < nb; ++b)
-    std::printf("    %.1f | %.0f | %.0f | %.0f\n", b * bin, sw[b], sc[b], sx[b]);
+  for (int b = 0; b < nb; ++b) std::printf("    %.1f | %.0f | %.0f | %.0f\n", b * bin, sw[b], sc[b], sx[b]);
 }
 }  // namespace
 

@@ -62,9 +62,9 @@ struct InhalerConfig {
   // injection from both capsule ends, evenly over the capsule emptying time (paper: "at prescribed intervals
   // and velocities calculated from the spin speed of the capsule and empty time")
   double injection_duration = 0;  // s; 0: the emptying time capsule_revolutions / spin rate (emptying_time())
-  // [E] revolutions the capsule turns while it empties: a fixed number of turns makes the emptying time fall as
-  // 1/Q (Coates 2005: emptying time correlated with flow [S]); 70 turns give 0.85 s at 40 m/s (4968 rpm), the
-  // end of the rise of the paper's collision counts (Fig. 8b), read as the end of the release
+  // [E] revolutions the capsule turns while it empties: a fixed number of turns makes the emptying time fall
+  // as 1/Q (Coates 2005: emptying time correlated with flow [S]); 70 turns give 0.85 s at 40 m/s (4968 rpm),
+  // the end of the rise of the paper's collision counts (Fig. 8b), read as the end of the release
   double capsule_revolutions = 70;
   double injection_radial_velocity = 0.5;  // m/s outward along the capsule axis, on top of omega x r
 

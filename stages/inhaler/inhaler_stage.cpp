@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "engine/core/param_spec.hpp"
 #include "engine/core/units.hpp"
 #include "stages/dem/flow/lattice.hpp"
 #include "stages/dem/flow/swirl.hpp"
@@ -18,44 +19,17 @@ constexpr double kPi = 3.14159265358979323846;
 
 ParamSpec num(const std::string& path, const std::string& unit, const std::string& disp, Json def,
               std::optional<double> mn, std::optional<double> mx, const std::string& doc) {
-  ParamSpec p;
-  p.path = path;
-  p.type = ParamType::Number;
-  p.unit = unit;
-  p.display_unit = disp;
-  p.default_value = std::move(def);
-  p.min = mn;
-  p.max = mx;
-  p.doc = doc;
-  return p;
+  return make_param(path, ParamType::Number, std::move(def), doc, unit, disp, {mn, mx});
 }
 ParamSpec str(const std::string& path, const std::string& def, std::vector<std::string> choices,
               const std::string& doc) {
-  ParamSpec p;
-  p.path = path;
-  p.type = ParamType::String;
-  p.default_value = def;
-  p.choices = std::move(choices);
-  p.doc = doc;
-  return p;
+  return make_param(path, ParamType::String, def, doc, "", "", {}, std::move(choices));
 }
 ParamSpec integer(const std::string& path, long def, double mn, double mx, const std::string& doc) {
-  ParamSpec p;
-  p.path = path;
-  p.type = ParamType::Integer;
-  p.default_value = def;
-  p.min = mn;
-  p.max = mx;
-  p.doc = doc;
-  return p;
+  return make_param(path, ParamType::Integer, def, doc, "", "", {mn, mx});
 }
 ParamSpec boolean(const std::string& path, bool def, const std::string& doc) {
-  ParamSpec p;
-  p.path = path;
-  p.type = ParamType::Bool;
-  p.default_value = def;
-  p.doc = doc;
-  return p;
+  return make_param(path, ParamType::Bool, def, doc);
 }
 
 // Value at a dotted path in nested params (or under the flat key).

@@ -141,7 +141,8 @@ TEST(CliInput, ShippedWorkflowsValidate) {
   for (const char* dir : {"/workflows", "/workflows/examples"})
     for (const auto& e : fs::directory_iterator(std::string(DPIFLOW_SOURCE_DIR) + dir)) {
       if (e.path().extension() != ".yaml") continue;
-      auto r = dpiflow({"validate", e.path().string()});
+      auto r =
+          dpiflow({"validate", e.path().string()}, DPIFLOW_SOURCE_DIR);  // run from the root, as in README
       EXPECT_EQ(r.code, 0) << e.path() << ":\n" << r.err;
       ++n;
     }

@@ -1,5 +1,5 @@
-// Stage II injection schedule: carriers leave the capsule ends evenly over the capsule emptying time, which is
-// injection.capsule_revolutions turns at the spin rate omega = 45 Q rpm unless injection.duration is given
+// Stage II injection schedule: carriers leave the capsule ends evenly over the capsule emptying time, which
+// is injection.capsule_revolutions turns at the spin rate omega = 45 Q rpm unless injection.duration is given
 // (docs/inhaler.md "Dynamics").
 #include <cmath>
 

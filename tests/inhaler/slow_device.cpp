@@ -3,13 +3,14 @@
 //   build-inh/tests/test_inhaler_slow --gtest_filter='InhalerDevice.*'
 // Carriers leave the capsule over its emptying time (injection.capsule_revolutions: 0.85 s at 40 m/s).
 // Asserted (reproduced): no carrier lost; carriers leave (exit fraction >= 0.9 by 1.5 s); most impacts below
-// 45 deg; wall-impact counts rise, then fall once carriers leave, with the peak at 0.6-1.0 s and fewer than 10 %
-// of the carriers out before 0.5 s (paper: exits from about 0.85 s); carrier-wall energy > 20 x carrier-carrier
-// for 1,000 carriers at 30, 40 and 50 m/s; with higher inlet velocity a faster, wider impact velocity
-// distribution; 1,000 and 2,000 carriers give the same mean impact velocity within its statistical error
-// (tolerance below). Printed only, not reproduced (docs/inhaler.md): fewer carrier-device impacts per carrier
-// at higher inlet velocity (they rise), counts and energy ratio independent of the carrier count (carrier-
-// carrier collisions grow with the loading; energy ratio 18 at 2,000 carriers, asserted > 10 there).
+// 45 deg; wall-impact counts rise, then fall once carriers leave, with the peak at 0.6-1.0 s and fewer than
+// 10 % of the carriers out before 0.5 s (paper: exits from about 0.85 s); carrier-wall energy > 20 x
+// carrier-carrier for 1,000 carriers at 30, 40 and 50 m/s; with higher inlet velocity a faster, wider impact
+// velocity distribution; 1,000 and 2,000 carriers give the same mean impact velocity within its statistical
+// error (tolerance below). Printed only, not reproduced (docs/inhaler.md): fewer carrier-device impacts per
+// carrier at higher inlet velocity (they rise), counts and energy ratio independent of the carrier count
+// (carrier- carrier collisions grow with the loading; energy ratio 18 at 2,000 carriers, asserted > 10
+// there).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

@@ -94,9 +94,9 @@ inline double jkr_force(double e_star, double r_star, double w, double a) {
     return;
   }
   c.touching = true;
-  // start from the quadratic extrapolation of the last three roots (the linear one of the last two while there
-  // are only two): s moves smoothly during a contact, so that usually leaves one Newton step; any start above
-  // s_f converges
+  // start from the quadratic extrapolation of the last three roots (the linear one of the last two while
+  // there are only two): s moves smoothly during a contact, so that usually leaves one Newton step; any start
+  // above s_f converges
   double guess = h.s;
   if (h.s_prev > 0) {
     const double e = h.s_prev2 > 0 ? 3 * (h.s - h.s_prev) + h.s_prev2 : 2 * h.s - h.s_prev;

@@ -8,9 +8,9 @@ namespace dpiflow::dem {
 
 struct FlowSample {
   Eigen::Vector3d u = Eigen::Vector3d::Zero();  // m/s
-  double k = 0;        // turbulent kinetic energy, m^2/s^2 (0 if unknown)
-  double epsilon = 0;  // dissipation rate, m^2/s^3 (0 if unknown)
-  bool fluid = true;   // false where the point is inside a solid / outside the field
+  double k = 0;                                 // turbulent kinetic energy, m^2/s^2 (0 if unknown)
+  double epsilon = 0;                           // dissipation rate, m^2/s^3 (0 if unknown)
+  bool fluid = true;                            // false where the point is inside a solid / outside the field
 };
 
 class FlowField {
