@@ -1,0 +1,25 @@
+# Does the air flow, not the impact, detach the drug? (docs/impact.md, "Flow stripping at low velocity"). The
+# reference carrier (100 um, 2,000 drugs, reduced profile, 45 deg) at 1 m/s, where the impact itself is too weak
+# to detach anything, with the default 20 m/s flow, without flow, and with 10x the rolling friction; and the
+# reference impact (15 m/s) with the higher rolling friction and without flow. Shares the grid's store.
+# Run:     dpiflow run workflows/impact-flow.yaml -j 2
+# Results: dpiflow query impact -w workflows/impact-flow.yaml --campaign impact-flow \
+#            --columns key,velocity_m_s,shear_velocity_m_s,aerosol_fraction,fpf_loaded,rpf_loaded,dpf_loaded
+#          (the changed parameter of each row: dpiflow show KEY)
+campaign: impact-flow
+store: ../results/impact-grid.sqlite
+tasks:
+  impact:
+    stage: impact
+    params:
+      carrier: {material: lactose, diameter: 100 um}
+      drug: {material: mannitol, diameter: 2 um}
+      stiffness: reduced
+      shear_velocity: 20 m/s
+    sweep:
+      list:
+        - {velocity: 1 m/s, angle: 45 deg}
+        - {velocity: 1 m/s, angle: 45 deg, shear_velocity: 0 m/s}
+        - {velocity: 1 m/s, angle: 45 deg, carrier.rolling_friction: 0.1, drug.rolling_friction: 0.1, wall.rolling_friction: 0.1}
+        - {velocity: 15 m/s, angle: 45 deg, carrier.rolling_friction: 0.1, drug.rolling_friction: 0.1, wall.rolling_friction: 0.1}
+        - {velocity: 15 m/s, angle: 45 deg, shear_velocity: 0 m/s}
