@@ -23,3 +23,7 @@ tasks:
         - {velocity: 1 m/s, angle: 45 deg, carrier.rolling_friction: 0.1, drug.rolling_friction: 0.1, wall.rolling_friction: 0.1}
         - {velocity: 15 m/s, angle: 45 deg, carrier.rolling_friction: 0.1, drug.rolling_friction: 0.1, wall.rolling_friction: 0.1}
         - {velocity: 15 m/s, angle: 45 deg, shear_velocity: 0 m/s}
+        # the quickstart's sparse coating (200 drugs) at 1 m/s, normal impact
+        - {velocity: 1 m/s, angle: 90 deg, drug_count: 200}
+        - {velocity: 1 m/s, angle: 90 deg, drug_count: 200, shear_velocity: 0 m/s}
+        - {velocity: 1 m/s, angle: 90 deg, drug_count: 200, carrier.rolling_friction: 0.1, drug.rolling_friction: 0.1, wall.rolling_friction: 0.1}
