@@ -4,6 +4,7 @@
 #include <numbers>
 #include <string>
 
+#include "engine/core/param_spec.hpp"
 #include "engine/core/registry.hpp"
 #include "engine/workflow.hpp"
 
@@ -14,17 +15,8 @@ using namespace dpiflow;
 inline ParamSpec P(std::string path, ParamType type, std::string unit, std::string display, Json def,
                    std::optional<double> min = std::nullopt, std::optional<double> max = std::nullopt,
                    std::vector<std::string> choices = {}) {
-  ParamSpec p;
-  p.path = std::move(path);
-  p.type = type;
-  p.unit = std::move(unit);
-  p.display_unit = std::move(display);
-  p.default_value = std::move(def);
-  p.min = min;
-  p.max = max;
-  p.choices = std::move(choices);
-  p.doc = "test parameter";
-  return p;
+  return make_param(std::move(path), type, std::move(def), "test parameter", std::move(unit),
+                    std::move(display), {min, max}, std::move(choices));
 }
 
 inline StageOutput no_run(const StageInput&, StageContext&) {
