@@ -414,7 +414,8 @@ Section surfaces(SectionContext& ctx) {
             double thi = sf.has({"theta_max_deg"}) ? sf.num(srow, sf.col("theta_max_deg")) : kNaN;
             if (!std::isfinite(tlo)) tlo = angles.front();
             if (!std::isfinite(thi)) thi = angles.back();
-            map = contour_map(response, d, expr, dd, {vlo, vhi}, {tlo, thi}, pts);
+            if (vhi > vlo && thi > tlo)  // a map needs a domain in both variables
+              map = contour_map(response, d, expr, dd, {vlo, vhi}, {tlo, thi}, pts);
             fit_note = "lines: fitted surface " + sf.text(srow, sf.col("model")) +
                        " (raw fit, before the "
                        "consistency projection) over its velocity domain " +
