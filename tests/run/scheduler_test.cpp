@@ -262,15 +262,31 @@ TEST(Scheduler, StopRequestCancelsRunningTasksAndKeepsFinishedOnes) {
   auto quick = b.add("q", "noop", noop(1));
   std::vector<std::string> slow;
   for (int i = 0; i < 4; ++i) slow.push_back(b.add("s", "noop", noop(i, {{"sleep", 20.0}}), {quick}));
-  std::thread stopper([] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  // Stop once two of the slow tasks have been handed to workers (their input documents are in the spool), not
+  // after a fixed delay: under a sanitizer on a loaded machine the quick task alone can take longer than
+  // that.
+  const std::string spool = h.store.spool_dir();
+  std::thread stopper([&slow, spool] {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+    while (std::chrono::steady_clock::now() < deadline) {
+      int launched = 0;
+      std::error_code ec;
+      for (const auto& e : std::filesystem::directory_iterator(spool, ec)) {
+        const std::string f = e.path().filename().string();
+        for (const auto& k : slow) launched += f.rfind(k + ".", 0) == 0 && f.ends_with(".input.json");
+      }
+      if (launched >= 2) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
     run::request_stop(2);
   });
   auto t0 = std::chrono::steady_clock::now();
   auto s = h.run(b.wf);
   stopper.join();
   run::clear_stop();
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 18.0)
+      << "the slow tasks sleep 20 s: they must have been cancelled";
   EXPECT_TRUE(s.interrupted);
   EXPECT_EQ(s.exit_code(), 130);
   EXPECT_TRUE(h.store.results.count(quick));
