@@ -86,8 +86,15 @@ inline CliResult dpiflow(const std::vector<std::string>& args, const std::string
   return r;
 }
 
+// One scratch directory per test process, removed when the process exits (ctest runs every test in its own
+// process, so every test gets its own).
+inline std::filesystem::path scratch_dir() {
+  static const CampaignDir d;
+  return d.path;
+}
+
 // The same with `args` split on spaces (for arguments without spaces), run in `cwd` (created if missing).
-inline CliResult dpiflow_line(const std::string& args, const std::filesystem::path& cwd) {
+inline CliResult dpiflow_line(const std::string& args, const std::filesystem::path& cwd = scratch_dir()) {
   std::vector<std::string> words;
   std::istringstream in(args);
   for (std::string w; in >> w;) words.push_back(w);

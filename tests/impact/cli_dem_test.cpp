@@ -21,22 +21,14 @@ namespace fs = std::filesystem;
 namespace {
 
 using dpiflow::testing::CliResult;
+using dpiflow::testing::dpiflow_line;
+using dpiflow::testing::scratch_dir;
 using dpiflow::testing::slurp_file;
-
-fs::path dir() {
-  static const fs::path d = fs::temp_directory_path() / ("dpiflow_demcli_" + std::to_string(::getpid()));
-  return d;
-}
-
-// `args` split on spaces (no argument here contains one), run in dir() by the shared CLI helper
-CliResult run(const std::string& args) {
-  return dpiflow::testing::dpiflow_line(args, dir());
-}
 
 // ctest runs every test in its own process (its own pid, its own directory): each test writes its own files
 void write(const std::string& name, const std::string& text) {
-  fs::create_directories(dir());
-  std::ofstream(dir() / name) << text;
+  fs::create_directories(scratch_dir());
+  std::ofstream(scratch_dir() / name) << text;
 }
 
 // second line of a CSV, split on commas
@@ -64,9 +56,9 @@ outputs: {final_state: true, contacts: true}
 )";
 
 TEST(DemCli, HertzDropMatchesTheClosedForms) {
-  fs::remove_all(dir());
+  fs::remove_all(scratch_dir());
   write("scene.yaml", kScene);
-  const CliResult r = run("dem scene.yaml --out res");
+  const CliResult r = dpiflow_line("dem scene.yaml --out res");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   // closed forms: sphere on a plane of the same material, E* = E / (2 (1 - nu^2)), R* = R, m* = m
   const double e_star = 1e8 / (2 * (1 - 0.09)), radius = 50e-6, v = 1;
@@ -74,14 +66,14 @@ TEST(DemCli, HertzDropMatchesTheClosedForms) {
   const double delta = std::pow(15 * m * v * v / (16 * e_star * std::sqrt(radius)), 0.4);
   const double force = 4.0 / 3.0 * e_star * std::sqrt(radius) * std::pow(delta, 1.5);
   const double tc = 2.868 * std::pow(m * m / (radius * e_star * e_star * v), 0.2);
-  const auto c =
-      row1(dir() / "res" / "dem_contact_row.csv");  // i,j,partner,t_start,t_end,duration,overlap,force
-  ASSERT_EQ(c.size(), 8u) << slurp_file((dir() / "res" / "dem_contact_row.csv").string());
+  const auto c = row1(scratch_dir() / "res" /
+                      "dem_contact_row.csv");  // i,j,partner,t_start,t_end,duration,overlap,force
+  ASSERT_EQ(c.size(), 8u) << slurp_file((scratch_dir() / "res" / "dem_contact_row.csv").string());
   EXPECT_EQ(c[2], "wall");
   EXPECT_NEAR(std::stod(c[5]) / tc, 1.0, 0.01) << "contact duration";
   EXPECT_NEAR(std::stod(c[6]) / delta, 1.0, 0.01) << "peak overlap";
   EXPECT_NEAR(std::stod(c[7]) / force, 1.0, 0.01) << "peak force";
-  const auto p = row1(dir() / "res" / "dem_particle_row.csv");  // id,x,y,z,vx,vy,vz,...
+  const auto p = row1(scratch_dir() / "res" / "dem_particle_row.csv");  // id,x,y,z,vx,vy,vz,...
   ASSERT_GE(p.size(), 7u);
   EXPECT_NEAR(std::stod(p[6]), 1.0, 0.005) << "rebound speed of an elastic impact";
 }
@@ -90,21 +82,21 @@ TEST(DemCli, BadSceneNamesLineKeyAndHint) {
   std::string bad = kScene;
   bad.replace(bad.find("[hertz]"), 7, "[hertz, vdv]");
   write("bad.yaml", bad);
-  const CliResult r = run("dem bad.yaml --out res2");
+  const CliResult r = dpiflow_line("dem bad.yaml --out res2");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bad.yaml:7:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("did you mean 'vdw'"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir() / "res2" / "result.json"));
+  EXPECT_FALSE(fs::exists(scratch_dir() / "res2" / "result.json"));
 }
 
 TEST(DemCli, ExplainSceneAndWorkflow) {
   write("scene.yaml", kScene);
-  CliResult r = run("explain scene.yaml");
+  CliResult r = dpiflow_line("explain scene.yaml");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("[on]  hertz"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("[off] vdw"), std::string::npos) << r.out;
   // a workflow: each impact task at its first design point, with the adhesion and drag numbers
-  r = run(std::string("explain ") + DPIFLOW_SOURCE_DIR + "/workflows/quickstart.yaml");
+  r = dpiflow_line(std::string("explain ") + DPIFLOW_SOURCE_DIR + "/workflows/quickstart.yaml");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("task impact (impact, first of 12 points"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("vdw"), std::string::npos) << r.out;

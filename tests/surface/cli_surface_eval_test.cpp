@@ -22,24 +22,16 @@ using dpiflow::Json;
 namespace {
 
 using dpiflow::testing::CliResult;
+using dpiflow::testing::dpiflow_line;
+using dpiflow::testing::scratch_dir;
 using dpiflow::testing::slurp_file;
-
-fs::path dir() {
-  static const fs::path d = fs::temp_directory_path() / ("dpiflow_eval_" + std::to_string(::getpid()));
-  return d;
-}
-
-// `args` split on spaces (no argument here contains one), run in dir() by the shared CLI helper
-CliResult run(const std::string& args) {
-  return dpiflow::testing::dpiflow_line(args, dir());
-}
 
 class SurfaceEvalCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    fs::remove_all(dir());
-    fs::create_directories(dir());
-    std::ofstream(dir() / "wf.yaml") << R"(campaign: evaltest
+    fs::remove_all(scratch_dir());
+    fs::create_directories(scratch_dir());
+    std::ofstream(scratch_dir() / "wf.yaml") << R"(campaign: evaltest
 store: s.sqlite
 tasks:
   impact:
@@ -52,14 +44,14 @@ tasks:
     needs: impact
     group_by: carrier.diameter
 )";
-    const CliResult r = run("run wf.yaml -q -j 2");
+    const CliResult r = dpiflow_line("run wf.yaml -q -j 2");
     ASSERT_EQ(r.code, 0) << r.out << r.err;
-    const CliResult q = run("query surface --store s.sqlite --format json");
+    const CliResult q = dpiflow_line("query surface --store s.sqlite --format json");
     ASSERT_EQ(q.code, 0) << q.err;
     const Json rows = Json::parse(q.out);
     ASSERT_EQ(rows.size(), 4u);
     key_ = rows[0]["key"].get<std::string>();
-    const CliResult c = run("query surface_coef --store s.sqlite --format json");
+    const CliResult c = dpiflow_line("query surface_coef --store s.sqlite --format json");
     ASSERT_EQ(c.code, 0) << c.err;
     for (const auto& row : Json::parse(c.out))
       coef_[row["response"].get<std::string>()][row["name"].get<std::string>()] = row["value"].get<double>();
@@ -78,8 +70,8 @@ std::map<std::string, std::map<std::string, double>> SurfaceEvalCli::coef_;
 
 TEST_F(SurfaceEvalCli, EqualsStoredCoefficientsAfterTheConsistencyStep) {
   ASSERT_FALSE(key_.empty());
-  const CliResult r = run("surface eval --store s.sqlite " + key_.substr(0, 12) +
-                          " --at v=1.5,theta=45 --at v=3.5,theta=80 --format json");
+  const CliResult r = dpiflow_line("surface eval --store s.sqlite " + key_.substr(0, 12) +
+                                   " --at v=1.5,theta=45 --at v=3.5,theta=80 --format json");
   ASSERT_EQ(r.code, 0) << r.err;
   const Json doc = Json::parse(r.out);
   EXPECT_EQ(doc["key"], key_);
@@ -102,29 +94,30 @@ TEST_F(SurfaceEvalCli, EqualsStoredCoefficientsAfterTheConsistencyStep) {
 }
 
 TEST_F(SurfaceEvalCli, OutsideTheDomainIsFlaggedAndClamped) {
-  const CliResult r = run("surface eval --store s.sqlite " + key_ + " --at v=9,theta=45 --at v=4,theta=45");
+  const CliResult r =
+      dpiflow_line("surface eval --store s.sqlite " + key_ + " --at v=9,theta=45 --at v=4,theta=45");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("outside domain (clamped)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("1 of 2 points outside the fitted domain"), std::string::npos) << r.out;
   // clamped to the edge: the same fractions as at v = 4
-  const CliResult j =
-      run("surface eval --store s.sqlite " + key_ + " --at v=9,theta=45 --at v=4,theta=45 --format json");
+  const CliResult j = dpiflow_line("surface eval --store s.sqlite " + key_ +
+                                   " --at v=9,theta=45 --at v=4,theta=45 --format json");
   const Json pts = Json::parse(j.out)["points"];
   EXPECT_TRUE(pts[0]["outside_domain"].get<bool>());
   EXPECT_DOUBLE_EQ(pts[0]["fpf_loaded"].get<double>(), pts[1]["fpf_loaded"].get<double>());
 }
 
 TEST_F(SurfaceEvalCli, BadInputIsRefusedWithExitCode2) {
-  CliResult r = run("surface eval --store s.sqlite " + key_ + " --at v=2");
+  CliResult r = dpiflow_line("surface eval --store s.sqlite " + key_ + " --at v=2");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--at"), std::string::npos) << r.err;
-  r = run("surface eval --store s.sqlite " + key_ + " --at v=2,phi=3");
+  r = dpiflow_line("surface eval --store s.sqlite " + key_ + " --at v=2,phi=3");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown name 'phi'"), std::string::npos) << r.err;
   // an impact task is not a surface task
-  const CliResult q = run("query impact --store s.sqlite --format json --columns key");
+  const CliResult q = dpiflow_line("query impact --store s.sqlite --format json --columns key");
   const std::string impact_key = Json::parse(q.out)[0]["key"].get<std::string>();
-  r = run("surface eval --store s.sqlite " + impact_key + " --at v=2,theta=45");
+  r = dpiflow_line("surface eval --store s.sqlite " + impact_key + " --at v=2,theta=45");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("not a surface task"), std::string::npos) << r.err;
 }
