@@ -13,6 +13,9 @@ tasks:
       carrier: {material: lactose, diameter: 100 um}
       drug: {material: mannitol, diameter: 2 um}
       shear_velocity: 20 m/s
+      # the stage defaults before 2026-12-12 (uniform flow), with which the results in docs/impact.md were made
+      flow: uniform
+      shear_layer: 100 um
       stiffness: reduced
     sweep:
       velocity: [5 m/s, 10 m/s, 15 m/s, 20 m/s]

@@ -1,5 +1,6 @@
 #include "stages/impact/explain.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -54,8 +55,14 @@ std::vector<ExplainLine> explain_impact_params(const Json& p) {
   const auto& cc = c.coating;
   const double rho_f = 1.205, mu_f = 1.81e-5;
   const double hdc = std::sqrt(cc.drug.hamaker * cc.carrier.hamaker);
-  const Numbers n = numbers(cc.drug.diameter, cc.drug.density, hdc, 0.5 * cc.carrier.diameter, cc.h_min,
-                            c.shear_velocity, rho_f, mu_f);
+  // the air speed a drug on the carrier sees once the carrier is at the wall: its top, in a linear layer
+  const bool layer = c.flow == "linear_shear";
+  const double slip =
+      layer ? c.shear_velocity * std::min(1.0, (cc.carrier.diameter + cc.drug.diameter) / c.shear_layer)
+            : c.shear_velocity;
+  const double shear_rate = layer ? c.shear_velocity / c.shear_layer : c.shear_velocity / 1e-3;
+  const Numbers n =
+      numbers(cc.drug.diameter, cc.drug.density, hdc, 0.5 * cc.carrier.diameter, cc.h_min, slip, rho_f, mu_f);
   // inertial pull at the peak Hertz deceleration of the carrier on the wall
   const double rc = 0.5 * cc.carrier.diameter;
   const double mc = cc.carrier.density * 4.0 / 3.0 * std::numbers::pi * rc * rc * rc;
@@ -89,18 +96,18 @@ std::vector<ExplainLine> explain_impact_params(const Json& p) {
   const double stk = n.stokes_time / window;
   add("drag", (stk > 100 && n.drag_over_vdw < 1e-3) ? "included but cannot matter" : "",
       stk < 10 ? "omitted but would matter" : "",
-      "drug Re_p = " + g(n.re) + " at " + g(c.shear_velocity) + " m/s slip; Stokes time " + g(n.stokes_time) +
-          " s = " + g(stk) +
+      "drug Re_p = " + g(n.re) + " at " + g(slip) + " m/s slip (" + c.flow +
+          (layer ? ", at the carrier's top" : "") + "); Stokes time " + g(n.stokes_time) + " s = " + g(stk) +
           " x the end window (released fragments follow the air); drag / F_vdw = " + g(n.drag_over_vdw) +
           " (the air alone does not detach drug when << 1); Cunningham factor " + g(n.cunningham));
   add("gravity", n.bond > 1e3 ? "included but cannot matter" : "",
       n.bond < 10 ? "omitted but would matter" : "",
       "weight of a drug " + g(n.weight) + " N; Bond number " + g(n.bond) + "; harmless");
-  L.push_back({"lift (Saffman)", false, "",
-               "not implemented; 1.615 d^2 sqrt(rho mu |G|) slip = " +
-                   g(1.615 * cc.drug.diameter * cc.drug.diameter *
-                     std::sqrt(rho_f * mu_f * c.shear_velocity / 1e-3) * c.shear_velocity) +
-                   " N at G = slip/1 mm: negligible against F_vdw"});
+  L.push_back(
+      {"lift (Saffman)", false, "",
+       "not implemented; 1.615 d^2 sqrt(rho mu |G|) slip = " +
+           g(1.615 * cc.drug.diameter * cc.drug.diameter * std::sqrt(rho_f * mu_f * shear_rate) * slip) +
+           " N at G = " + g(shear_rate) + " 1/s: negligible against F_vdw"});
   L.push_back(
       {"brownian", false, "",
        "not implemented; rms displacement in the end window " +

@@ -51,8 +51,8 @@ struct ImpactConfig {
   double velocity = 15, angle = 0.7853981633974483;  // m/s, rad from the wall plane
   int orientation = 0;
   double shear_velocity = 20;
-  std::string flow = "uniform";  // uniform | linear_shear
-  double shear_layer = 100e-6;
+  std::string flow = "linear_shear";  // linear_shear | uniform (docs/impact.md, "Stage I air flow")
+  double shear_layer = 1e-3;
   std::vector<std::string> effects;
   std::string drag_model = "di_felice";
   bool cunningham = false;

@@ -146,9 +146,14 @@ std::vector<ParamSpec> impact_param_specs() {
                   "impact angle from the wall plane; 90 deg = normal"));
   v.push_back(integer("orientation", 0, 0.0, 1e6,
                       "orientation index: seed of the random rotation of the coated carrier"));
-  v.push_back(num("shear_velocity", "m/s", "", 20.0, 0.0, 200.0, "air velocity parallel to the wall [seed]"));
-  v.push_back(text("flow", "uniform", {"uniform", "linear_shear"}, "flow profile [choice]"));
-  v.push_back(num("shear_layer", "m", "um", 100e-6, 1e-6, 1e-2, "thickness of the linear shear layer"));
+  v.push_back(num("shear_velocity", "m/s", "", 20.0, 0.0, 200.0,
+                  "air velocity parallel to the wall [seed]; with linear_shear, reached at shear_layer"));
+  v.push_back(
+      text("flow", "linear_shear", {"linear_shear", "uniform"},
+           "flow profile: linear_shear = the seed's uniform shear flow, u = shear_velocity z / shear_layer "
+           "(u = 0 at the wall); uniform = shear_velocity everywhere [choice]"));
+  v.push_back(num("shear_layer", "m", "um", 1e-3, 1e-6, 1e-2,
+                  "height at which linear_shear reaches shear_velocity: 1 mm = shear rate 2e4 1/s [choice]"));
   ParamSpec eff;
   eff.path = "effects";
   eff.type = ParamType::StringList;
@@ -231,7 +236,7 @@ ImpactConfig impact_config(const Json& p) {
   c.shear_velocity = num_param(p, "shear_velocity", 20);
   const Json fl = at(p, "flow");
   if (fl.is_string()) c.flow = fl.get<std::string>();
-  c.shear_layer = num_param(p, "shear_layer", 100e-6);
+  c.shear_layer = num_param(p, "shear_layer", 1e-3);
   const Json dm = at(p, "drag_model");
   if (dm.is_string()) c.drag_model = dm.get<std::string>();
   const Json cu = at(p, "cunningham");
