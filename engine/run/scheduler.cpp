@@ -5,8 +5,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <deque>
 #include <filesystem>
+#include <functional>
+#include <queue>
 #include <sstream>
 #include <thread>
 #include <unordered_map>
@@ -233,7 +234,36 @@ RunSummary Scheduler::run() {
         if (j != UINT32_MAX) down[fill[j]++] = std::uint32_t(i);
   }
 
-  std::vector<std::deque<std::uint32_t>> ready(execs.size());
+  // Ready tasks leave in the order of a depth-first post-order from the sinks (tasks nothing in the workflow
+  // depends on, taken in workflow order): each result's whole upstream, then that result, before the next
+  // result's. A campaign thus delivers its first end results early instead of running every task of a stage
+  // before any of the next (the order of a plain first-in first-out queue).
+  std::vector<std::uint32_t> rank(n, UINT32_MAX);
+  {
+    std::uint32_t next = 0;
+    std::vector<std::pair<std::uint32_t, std::size_t>> stack;  // (task, next upstream to visit)
+    for (std::size_t s0 = 0; s0 < n; ++s0) {
+      if (down_off[s0 + 1] != down_off[s0] || rank[s0] != UINT32_MAX) continue;
+      rank[s0] = UINT32_MAX - 1;  // on the stack
+      stack.emplace_back(std::uint32_t(s0), 0);
+      while (!stack.empty()) {
+        auto& [t, k] = stack.back();
+        if (k < up_idx[t].size()) {
+          const auto u = up_idx[t][k++];
+          if (u != UINT32_MAX && rank[u] == UINT32_MAX) {
+            rank[u] = UINT32_MAX - 1;
+            stack.emplace_back(u, 0);
+          }
+        } else {
+          rank[t] = next++;
+          stack.pop_back();
+        }
+      }
+    }
+  }
+  using Ranked = std::pair<std::uint32_t, std::uint32_t>;  // (rank, task)
+  using ReadyQueue = std::priority_queue<Ranked, std::vector<Ranked>, std::greater<>>;
+  std::vector<ReadyQueue> ready(execs.size());
   std::size_t n_running = 0, n_done = 0, n_cached = 0, n_failed = 0, n_skipped = 0;
   std::vector<std::uint32_t> failed_now;  // tasks to fail/skip, processed by propagate()
 
@@ -254,7 +284,7 @@ RunSummary Scheduler::run() {
       return;
     }
     state[i].st = St::Ready;
-    ready[state[i].exec].push_back(i);
+    ready[state[i].exec].emplace(rank[i], i);
   };
   // Fail/skip propagation, iterative (chains of 100,000 tasks must not recurse).
   auto propagate = [&]() {
@@ -438,8 +468,8 @@ RunSummary Scheduler::run() {
       std::vector<std::pair<std::string, store::AttemptInfo>> starts;
       while (!ready[e].empty() && execs[e]->free_slots() > jobs.size()) {
         if (pool && n_running + jobs.size() >= opt_.jobs) break;
-        auto i = ready[e].front();
-        ready[e].pop_front();
+        const auto i = ready[e].top().second;
+        ready[e].pop();
         if (!specs[i]) {
           fail_for_good(i, "unknown stage '" + wf_.tasks[i].stage + "'");
           continue;

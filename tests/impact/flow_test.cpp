@@ -1,8 +1,8 @@
 // The stage I air flow (docs/impact.md, "Stage I air flow"): the seed's shear flow as a linear layer over the
-// wall does not detach drug from a carrier whose impact is too slow to detach anything (the paper's assumption),
-// while a uniform stream at the full 20 m/s slip rolls drug off the carrier (the artefact that made the default
-// change). The smallest scene that shows both: the quickstart's sparse coating (200 drugs on 100 um) at 1 m/s,
-// normal impact.
+// wall does not detach drug from a carrier whose impact is too slow to detach anything (the paper's
+// assumption), while a uniform stream at the full 20 m/s slip rolls drug off the carrier (the artefact that
+// made the default change). The smallest scene that shows both: the quickstart's sparse coating (200 drugs on
+// 100 um) at 1 m/s, normal impact.
 #include <gtest/gtest.h>
 
 #include "stages/impact/impact_model.hpp"

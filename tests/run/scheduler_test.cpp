@@ -232,6 +232,28 @@ TEST(Scheduler, RerunRecomputesAStageAndItsDependentsOnly) {
   EXPECT_EQ(h.store.count(other, AttemptStatus::Ok), 1);
 }
 
+// Ready tasks go in a depth-first post-order from the end results: the second group's inputs wait until the
+// first group's result has run (a first-in first-out queue would run all four inputs first).
+TEST(Scheduler, FinishesOneResultsUpstreamBeforeTheNext) {
+  Harness h;
+  h.opt.jobs = 1;
+  h.opt.ingest_batch = 1;
+  WfBuilder b;
+  auto a1 = b.add("a", "noop", noop(1));
+  auto a2 = b.add("a", "noop", noop(2));
+  auto a3 = b.add("a", "noop", noop(3));
+  auto a4 = b.add("a", "noop", noop(4));
+  auto r1 = b.add("r", "noop", noop(0), {a1, a2});
+  auto r2 = b.add("r", "noop", noop(0), {a3, a4});
+  auto s = h.run(b.wf);
+  ASSERT_EQ(s.exit_code(), 0) << s.format();
+  std::vector<std::string> order;
+  for (const auto& at : h.store.attempts) order.push_back(at.key);
+  EXPECT_EQ(order, (std::vector<std::string>{a1, a2, r1, a3, a4, r2}));
+  EXPECT_DOUBLE_EQ(h.sum(r1), 3);
+  EXPECT_DOUBLE_EQ(h.sum(r2), 7);
+}
+
 TEST(Scheduler, IngestsInBatchesWithOneDoneKeysQuery) {
   Harness h;
   WfBuilder b;
