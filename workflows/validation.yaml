@@ -8,8 +8,8 @@
 # mean air velocity of a 19 mm bore (the USP induction port): v = Q / (pi (9.5 mm)^2) = 3.5 m/s at 60 L/min and
 # 7.1 m/s at 120 L/min. Change `velocity` below if you know the throat; the key of every other task stays.
 # What the paper reports (ordering only; no values are public): more FPF_loaded for the smaller carrier, at
-# 90 deg rather than 45 deg, and at the higher flow rate. Results and how they compare (run 2026-12-12, ~55 min
-# wall on 2 loaded cores): docs/dispersion.md, "Validation campaign".
+# 90 deg rather than 45 deg, and at the higher flow rate. Results and how they compare (run 2026-12-12, 32 min
+# wall at -j 1 on a shared machine): docs/dispersion.md, "Validation campaign".
 #
 # Run:     dpiflow run workflows/validation.yaml -j 2
 # Results: dpiflow query impact -w workflows/validation.yaml \
