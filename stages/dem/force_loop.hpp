@@ -38,6 +38,7 @@ template <unsigned F, bool Wall>
   if constexpr ((F & kHertz) != 0) effects::hertz(c);
   if constexpr ((F & kJkr) != 0) effects::jkr(c, h);
   double ft[3] = {0, 0, 0};
+  double mr[3] = {0, 0, 0};  // rolling torque on i (minus on j)
   if constexpr ((F & (kHertz | kJkr)) != 0) {
     if (c.touching) {
       h.live = true;
@@ -56,8 +57,10 @@ template <unsigned F, bool Wall>
                              effects::mindlin_damping_coefficient(*c.p, c.m_star), c.a, c.sqrt_a, c.load, dt_,
                              ft);
       }
-      if constexpr ((F & kRolling) != 0)
-        effects::rolling(c, P.w[ui] - Vec3(wj[0], wj[1], wj[2]), P.inv_inertia[ui] + inv_ij, dt_);
+      if constexpr ((F & kRolling) != 0) {
+        const double wr[3] = {wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]};
+        effects::rolling_xyz(wr, n, c.p->mu_r * c.r_star, c.load, P.inv_inertia[ui] + inv_ij, dt_, mr);
+      }
       const double rmin = Wall ? ri : std::min(ri, rj);
       if (c.delta > max_overlap_ratio_ * rmin) {  // the guard's largest overlap / smaller radius
         max_overlap_ratio_ = c.delta / rmin;
@@ -105,12 +108,7 @@ template <unsigned F, bool Wall>
     const double q1 = -(n[2] * ft[0] - n[0] * ft[2]);
     const double q2 = -(n[0] * ft[1] - n[1] * ft[0]);
     double* ti = P.t[ui].data();
-    double m0 = 0, m1 = 0, m2 = 0;
-    if constexpr ((F & kRolling) != 0) {
-      m0 = c.mr.x();
-      m1 = c.mr.y();
-      m2 = c.mr.z();
-    }
+    const double m0 = mr[0], m1 = mr[1], m2 = mr[2];
     ti[0] += ri * q0 + m0;
     ti[1] += ri * q1 + m1;
     ti[2] += ri * q2 + m2;

@@ -4,6 +4,9 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "stages/dem/effects/contact_state.hpp"
+#include "stages/dem/flow/simple_flows.hpp"
+
 namespace dpiflow::dem {
 
 double drag_coefficient(DragModel m, double re) {
@@ -20,7 +23,10 @@ double cunningham_factor(double diameter, double mean_free_path) {
 }
 
 Drag::Drag(std::shared_ptr<const FlowField> flow, DragModel model, bool cunningham, double mean_free_path)
-    : flow_(std::move(flow)), model_(model), cunningham_(cunningham), lambda_(mean_free_path) {}
+    : flow_(std::move(flow)), model_(model), cunningham_(cunningham), lambda_(mean_free_path) {
+  uniform_ = dynamic_cast<const UniformFlow*>(flow_.get());
+  shear_ = dynamic_cast<const LinearShearFlow*>(flow_.get());
+}
 
 Vec3 Drag::force(double d, const Vec3& u, const Vec3& v) const {
   const Vec3 slip = u - v;
@@ -32,7 +38,44 @@ Vec3 Drag::force(double d, const Vec3& u, const Vec3& v) const {
   return f * slip;
 }
 
+// The arithmetic of force() on packed components (particles.hpp), the flow velocity of at() inline.
+template <bool Shear>
+void Drag::apply_simple(Particles& p) const {
+  const double rho = flow_->rho_f, mu = flow_->mu_f;
+  const Vec3& uo = Shear ? shear_->u_outer() : uniform_->velocity();
+  const double uo0 = uo.x(), uo1 = uo.y(), uo2 = uo.z();
+  const double* x = p.x.data()->data();
+  const double* v = p.v.data()->data();
+  double* f = p.f.data()->data();
+  const double* rad = p.radius.data();
+  const std::uint8_t* fixed = p.fixed.data();
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (fixed[i]) continue;
+    double u0 = uo0, u1 = uo1, u2 = uo2;
+    if constexpr (Shear) {
+      const double k = shear_->profile(x + 3 * i);
+      u0 *= k;
+      u1 *= k;
+      u2 *= k;
+    }
+    const double s0 = u0 - v[3 * i], s1 = u1 - v[3 * i + 1], s2 = u2 - v[3 * i + 2];
+    const double ss = s0 * s0 + s1 * s1 + s2 * s2;
+    if (ss <= 0) continue;
+    const double s = root(ss);
+    const double d = 2 * rad[i];
+    const double re = rho * d * s / mu;
+    double fd = 0.5 * drag_coefficient(model_, re) * rho * std::numbers::pi * d * d / 4 * s;
+    if (cunningham_) fd /= cunningham_factor(d, lambda_);
+    f[3 * i] += fd * s0;
+    f[3 * i + 1] += fd * s1;
+    f[3 * i + 2] += fd * s2;
+  }
+}
+
 void Drag::apply(Particles& p, double t) {
+  if (shear_) return apply_simple<true>(p);
+  if (uniform_) return apply_simple<false>(p);
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.fixed[i]) continue;
     const FlowSample s = flow_->at(p.x[i], t);

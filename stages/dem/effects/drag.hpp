@@ -8,6 +8,9 @@
 
 namespace dpiflow::dem {
 
+class UniformFlow;
+class LinearShearFlow;
+
 enum class DragModel { DiFelice, SchillerNaumann };
 
 // Drag coefficient at particle Reynolds number re (> 0).
@@ -22,7 +25,13 @@ class Drag : public BodyForce {
   Vec3 force(double d, const Vec3& u, const Vec3& v) const;
 
  private:
+  // uniform and linear-shear flows: the flow velocity computed inline (no virtual call, no FlowSample)
+  template <bool Shear>
+  void apply_simple(Particles& p) const;
+
   std::shared_ptr<const FlowField> flow_;
+  const UniformFlow* uniform_ = nullptr;
+  const LinearShearFlow* shear_ = nullptr;
   DragModel model_;
   bool cunningham_;
   double lambda_;

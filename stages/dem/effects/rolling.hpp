@@ -12,14 +12,26 @@ namespace dpiflow::dem::effects {
 
 constexpr double kRollingOmegaEps = 1.0;  // rad/s [choice]
 
-inline void rolling(ContactState& c, const Vec3& w_rel, double inv_inertia_sum, double dt) {
-  const Vec3 wt = w_rel - w_rel.dot(c.n) * c.n;
-  const double wn = wt.norm();
+// Core on plain components: w_rel = w_i - w_j, n; adds nothing and leaves mr alone when w_t = 0.
+[[gnu::always_inline]] inline void rolling_xyz(const double* w_rel, const double* n, double mu_r_r_star,
+                                               double load, double inv_inertia_sum, double dt, double* mr) {
+  const double wd = w_rel[0] * n[0] + w_rel[1] * n[1] + w_rel[2] * n[2];
+  const double wt0 = w_rel[0] - wd * n[0], wt1 = w_rel[1] - wd * n[1], wt2 = w_rel[2] - wd * n[2];
+  const double wn = root(wt0 * wt0 + wt1 * wt1 + wt2 * wt2);
   if (wn <= 0) return;
-  double m = c.p->mu_r * c.r_star * c.load;
+  double m = mu_r_r_star * load;
   // torque that would stop w_t in one step
   if (inv_inertia_sum > 0) m = std::min(m, wn / (inv_inertia_sum * dt));
-  c.mr = -m * wt / std::max(wn, kRollingOmegaEps);
+  const double nm = -m, d = std::max(wn, kRollingOmegaEps);
+  mr[0] = nm * wt0 / d;
+  mr[1] = nm * wt1 / d;
+  mr[2] = nm * wt2 / d;
+}
+
+inline void rolling(ContactState& c, const Vec3& w_rel, double inv_inertia_sum, double dt) {
+  double mr[3] = {0, 0, 0};
+  rolling_xyz(w_rel.data(), c.n.data(), c.p->mu_r * c.r_star, c.load, inv_inertia_sum, dt, mr);
+  c.mr = Vec3(mr[0], mr[1], mr[2]);
 }
 
 }  // namespace dpiflow::dem::effects

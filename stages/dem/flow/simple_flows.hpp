@@ -1,5 +1,7 @@
 // Stage I flows: a uniform stream and a linear near-wall shear layer, both parallel to a wall.
 #pragma once
+#include <algorithm>
+
 #include "stages/dem/flow/flow_field.hpp"
 
 namespace dpiflow::dem {
@@ -10,6 +12,7 @@ class UniformFlow : public FlowField {
   explicit UniformFlow(const Eigen::Vector3d& u) : u_(u) {}
   FlowSample at(const Eigen::Vector3d& x, double t) const override;
   double reference_velocity() const override { return u_.norm(); }
+  const Eigen::Vector3d& velocity() const { return u_; }  // non-virtual, for the drag loop
 
  private:
   Eigen::Vector3d u_;
@@ -25,6 +28,12 @@ class LinearShearFlow : public FlowField {
   FlowSample at(const Eigen::Vector3d& x, double t) const override;
   double reference_velocity() const override { return u_.norm(); }
   double shear_rate() const { return u_.norm() / delta_; }
+  // Non-virtual, for the drag loop: at(x).u = u_outer() * profile(x), x as 3 packed doubles.
+  const Eigen::Vector3d& u_outer() const { return u_; }
+  double profile(const double* x) const {
+    const double y = (x[0] - o_.x()) * n_.x() + (x[1] - o_.y()) * n_.y() + (x[2] - o_.z()) * n_.z();
+    return std::clamp(y / delta_, 0.0, 1.0);
+  }
 
  private:
   Eigen::Vector3d u_, o_, n_;
