@@ -21,7 +21,8 @@ namespace dpiflow::dem {
 template <unsigned F, bool Wall>
 [[gnu::always_inline]] inline void System::interact(int i, int j, const double* n, double gap, double rj,
                                                     const double* vj, const double* wj, double inv_mj,
-                                                    double inv_ij, int mat_j, ContactHistory& h) {
+                                                    double inv_ij, int mat_j, ContactHistory& h,
+                                                    PairMemo& memo) {
   auto& P = particles;
   const auto ui = static_cast<std::size_t>(i);
   const double ri = P.radius[ui];
@@ -29,12 +30,32 @@ template <unsigned F, bool Wall>
   c.p = &materials.pair(P.material[ui], mat_j);
   c.n = Vec3(n[0], n[1], n[2]);
   c.delta = -gap;
-  if constexpr (Wall)
-    c.r_star = ri;
-  else
-    c.r_star = ri * rj / (ri + rj);
   const double inv_m = P.inv_mass[ui] + inv_mj;
-  c.m_star = inv_m > 0 ? 1.0 / inv_m : P.mass[ui];
+  const double mi = P.mass[ui];
+  if (!(memo.p == c.p && memo.ri == ri && memo.rj == rj && memo.inv_m == inv_m && memo.mi == mi)) {
+    memo.p = c.p;
+    memo.ri = ri;
+    memo.rj = rj;
+    memo.inv_m = inv_m;
+    memo.mi = mi;
+    if constexpr (Wall)
+      memo.r_star = ri;
+    else
+      memo.r_star = ri * rj / (ri + rj);
+    memo.m_star = inv_m > 0 ? 1.0 / inv_m : mi;
+    if constexpr ((F & kDamping) != 0) memo.damping = effects::damping_coefficient(*c.p, memo.m_star);
+    if constexpr ((F & kMindlin) != 0) memo.mindlin = effects::mindlin_damping_coefficient(*c.p, memo.m_star);
+    if constexpr ((F & kVdw) != 0) {
+      if (c.p->hamaker > 0) {
+        if constexpr (Wall)
+          memo.vdw_min = effects::vdw_sphere_plane(c.p->hamaker, ri, options.h_min);
+        else
+          memo.vdw_min = effects::vdw_sphere_sphere(c.p->hamaker, ri, rj, options.h_min);
+      }
+    }
+  }
+  c.r_star = memo.r_star;
+  c.m_star = memo.m_star;
   if constexpr ((F & kHertz) != 0) effects::hertz(c);
   if constexpr ((F & kJkr) != 0) effects::jkr(c, h);
   double ft[3] = {0, 0, 0};
@@ -50,12 +71,11 @@ template <unsigned F, bool Wall>
       const double vr1 = vi[1] - vj[1] - (s2 * n[0] - s0 * n[2]);
       const double vr2 = vi[2] - vj[2] - (s0 * n[1] - s1 * n[0]);
       const double vn = vr0 * n[0] + vr1 * n[1] + vr2 * n[2];
-      if constexpr ((F & kDamping) != 0) effects::damping(c, vn);
+      if constexpr ((F & kDamping) != 0) c.fn -= memo.damping * c.sqrt_a * vn;  // effects::damping()
       if constexpr ((F & kMindlin) != 0) {
         const double vt[3] = {vr0 - vn * n[0], vr1 - vn * n[1], vr2 - vn * n[2]};
-        effects::mindlin_xyz(h.xi.data(), n, vt, c.p->mu_s, c.p->g_star,
-                             effects::mindlin_damping_coefficient(*c.p, c.m_star), c.a, c.sqrt_a, c.load, dt_,
-                             ft);
+        effects::mindlin_xyz(h.xi.data(), n, vt, c.p->mu_s, c.p->g_star, memo.mindlin, c.a, c.sqrt_a, c.load,
+                             dt_, ft);
       }
       if constexpr ((F & kRolling) != 0) {
         const double wr[3] = {wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]};
@@ -80,7 +100,9 @@ template <unsigned F, bool Wall>
   if constexpr ((F & kVdw) != 0) {
     if (gap <= options.h_cut && c.p->hamaker > 0) {
       const double h_eff = std::max(gap, options.h_min);
-      if constexpr (Wall)
+      if (h_eff == options.h_min)
+        c.fn -= memo.vdw_min;
+      else if constexpr (Wall)
         c.fn -= effects::vdw_sphere_plane(c.p->hamaker, ri, h_eff);
       else
         c.fn -= effects::vdw_sphere_sphere(c.p->hamaker, ri, rj, h_eff);
@@ -133,6 +155,7 @@ void System::compute_forces() {
   const bool any_embedded = n_embedded_ > 0;
   const double* x = P.x.data()->data();
   const double* rad = P.radius.data();
+  PairMemo memo;  // reset before each loop below: the wall loop computes other constants from the same key
   // small-small pairs from the Verlet list, in two passes: a lean one over every listed pair that keeps those
   // in range (and releases the histories of those that left it), then the contacts
   {
@@ -168,10 +191,11 @@ void System::compute_forces() {
       const double inv = 1.0 / dist;
       const double n[3] = {d0 * inv, d1 * inv, d2 * inv};
       interact<F, false>(pi[k], pj[k], n, dist - sum_r, rad[j], P.v[j].data(), P.w[j].data(), P.inv_mass[j],
-                         P.inv_inertia[j], P.material[j], hist[k]);
+                         P.inv_inertia[j], P.material[j], hist[k], memo);
     }
   }
   // large bodies against everything else, directly
+  memo = PairMemo{};
   for (std::size_t l = 0; l < large_.size(); ++l) {
     const auto L = static_cast<std::size_t>(large_[l]);
     auto& lh = large_hist_[l];
@@ -202,7 +226,7 @@ void System::compute_forces() {
       const double inv = 1.0 / dist;
       const double n[3] = {d0 * inv, d1 * inv, d2 * inv};
       interact<F, false>(static_cast<int>(i), static_cast<int>(L), n, dist - sum_r, rl, vl, wl, P.inv_mass[L],
-                         P.inv_inertia[L], P.material[L], lh[i]);
+                         P.inv_inertia[L], P.material[L], lh[i], memo);
       if (pinch && backed_[i] && !P.fixed[i] && sum_r - dist > options.pinch_overlap * rad[i])
         to_embed_.push_back(static_cast<int>(i));
     }
@@ -215,6 +239,7 @@ void System::compute_forces() {
     const int wid = -1 - static_cast<int>(w);
     auto& wh = wall_hist_[w];
     const auto* plane = dynamic_cast<const PlaneWall*>(&s);
+    memo = PairMemo{};
     const double zero[3] = {0, 0, 0};
     if (plane) {
       const double pn[3] = {plane->normal().x(), plane->normal().y(), plane->normal().z()};
@@ -232,7 +257,7 @@ void System::compute_forces() {
           through_wall_id_ = static_cast<int>(w);
         }
         if (pinch && gap < 0) backed_[i] = 1;
-        interact<F, true>(static_cast<int>(i), wid, pn, gap, 0.0, zero, zero, 0.0, 0.0, wm, wh[i]);
+        interact<F, true>(static_cast<int>(i), wid, pn, gap, 0.0, zero, zero, 0.0, 0.0, wm, wh[i], memo);
       }
       continue;
     }
@@ -250,7 +275,7 @@ void System::compute_forces() {
       }
       if (pinch && wc.gap < 0) backed_[i] = 1;
       interact<F, true>(static_cast<int>(i), wid, wc.normal.data(), wc.gap, 0.0, wc.wall_velocity.data(),
-                        zero, 0.0, 0.0, wm, wh[i]);
+                        zero, 0.0, 0.0, wm, wh[i], memo);
     }
   }
   for (auto& b : body_) b->apply(P, time_);

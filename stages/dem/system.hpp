@@ -107,7 +107,7 @@ class System {
   void embed(std::size_t i);
   template <unsigned F, bool Wall>
   void interact(int i, int j, const double* n, double gap, double rj, const double* vj, const double* wj,
-                double inv_mj, double inv_ij, int mat_j, ContactHistory& h);
+                double inv_mj, double inv_ij, int mat_j, ContactHistory& h, PairMemo& memo);
 
   std::vector<WallEntry> walls_;
   std::vector<std::string> effect_names_;

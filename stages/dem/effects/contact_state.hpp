@@ -41,6 +41,19 @@ struct ContactRecord {
   double t_start = 0, t_end = 0, peak_overlap = 0, peak_force = 0;
 };
 
+// The force loop's memo of the per-pair constants of the last pair it evaluated (a local of the loop, so no
+// memory traffic): consecutive pairs are mostly alike (drugs of one size on one carrier), and the same inputs
+// give the same values, so a hit returns exactly what the computation would. Key: the material pair, both
+// radii, 1/m_i + 1/m_j and m_i (m* when both are fixed).
+struct PairMemo {
+  const PairParams* p = nullptr;
+  double ri = 0, rj = 0, inv_m = 0, mi = 0;
+  double r_star = 0, m_star = 0;
+  double damping = 0;  // damping_coefficient(p, m*)
+  double mindlin = 0;  // mindlin_damping_coefficient(p, m*)
+  double vdw_min = 0;  // the vdW force at h_min (when hamaker > 0)
+};
+
 struct ContactState {
   const PairParams* p = nullptr;
   Vec3 n;             // unit normal, from j to i
