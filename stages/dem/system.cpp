@@ -134,7 +134,7 @@ void System::init(double dt) {
   large_.clear();
   for (std::size_t i = 0; i < n; ++i)
     (particles.radius[i] > options.large_ratio * rmin ? large_ : small_).push_back(static_cast<int>(i));
-  const double skin = options.skin > 0 ? options.skin : 0.5 * rmin;
+  const double skin = options.skin > 0 ? options.skin : 1.0 * rmin;
   list_.configure(range_, skin);
   list_.pi.clear();
   list_.pj.clear();
