@@ -20,12 +20,15 @@ constexpr double kRollingOmegaEps = 1.0;  // rad/s [choice]
   const double wn = root(wt0 * wt0 + wt1 * wt1 + wt2 * wt2);
   if (wn <= 0) return;
   double m = mu_r_r_star * load;
-  // torque that would stop w_t in one step
-  if (inv_inertia_sum > 0) m = std::min(m, wn / (inv_inertia_sum * dt));
-  const double nm = -m, d = std::max(wn, kRollingOmegaEps);
-  mr[0] = nm * wt0 / d;
-  mr[1] = nm * wt1 / d;
-  mr[2] = nm * wt2 / d;
+  // limited to the torque that would stop w_t in one step, wn / (inv_inertia_sum dt); compared without the
+  // division (the divider is the force loop's bottleneck), which is taken only when the limit applies
+  const double q = inv_inertia_sum * dt;
+  if (inv_inertia_sum > 0 && m * q > wn) m = wn / q;
+  // -m w_t / max(|w_t|, w_eps): one division for the three components
+  const double k = -m / std::max(wn, kRollingOmegaEps);
+  mr[0] = k * wt0;
+  mr[1] = k * wt1;
+  mr[2] = k * wt2;
 }
 
 inline void rolling(ContactState& c, const Vec3& w_rel, double inv_inertia_sum, double dt) {
