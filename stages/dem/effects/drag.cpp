@@ -38,7 +38,8 @@ Vec3 Drag::force(double d, const Vec3& u, const Vec3& v) const {
   return f * slip;
 }
 
-// The arithmetic of force() on packed components (particles.hpp), the flow velocity of at() inline.
+// force() on packed components (particles.hpp), the flow velocity of at() inline, the per-diameter factors
+// computed once per size (one division less per particle: last-bit differences from force()).
 template <bool Shear>
 void Drag::apply_simple(Particles& p) const {
   const double rho = flow_->rho_f, mu = flow_->mu_f;
@@ -50,8 +51,18 @@ void Drag::apply_simple(Particles& p) const {
   const double* rad = p.radius.data();
   const std::uint8_t* fixed = p.fixed.data();
   const std::size_t n = p.size();
+  // per diameter: rho d / mu (Re / |u - v|) and the force factor 0.5 rho pi d^2 / 4, recomputed when d
+  // changes (particles of one size are mostly consecutive)
+  double d_last = -1, re_per_s = 0, f_per_cd = 0, slip_f = 1;
   for (std::size_t i = 0; i < n; ++i) {
     if (fixed[i]) continue;
+    const double d = 2 * rad[i];
+    if (d != d_last) {
+      d_last = d;
+      re_per_s = rho * d / mu;
+      f_per_cd = 0.5 * rho * std::numbers::pi * d * d / 4;
+      slip_f = cunningham_ ? 1.0 / cunningham_factor(d, lambda_) : 1.0;
+    }
     double u0 = uo0, u1 = uo1, u2 = uo2;
     if constexpr (Shear) {
       const double k = shear_->profile(x + 3 * i);
@@ -63,10 +74,9 @@ void Drag::apply_simple(Particles& p) const {
     const double ss = s0 * s0 + s1 * s1 + s2 * s2;
     if (ss <= 0) continue;
     const double s = root(ss);
-    const double d = 2 * rad[i];
-    const double re = rho * d * s / mu;
-    double fd = 0.5 * drag_coefficient(model_, re) * rho * std::numbers::pi * d * d / 4 * s;
-    if (cunningham_) fd /= cunningham_factor(d, lambda_);
+    const double re = re_per_s * s;
+    double fd = drag_coefficient(model_, re) * f_per_cd * s;
+    if (cunningham_) fd *= slip_f;
     f[3 * i] += fd * s0;
     f[3 * i + 1] += fd * s1;
     f[3 * i + 2] += fd * s2;

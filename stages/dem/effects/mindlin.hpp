@@ -50,7 +50,9 @@ inline double mindlin_damping_coefficient(const PairParams& p, double m_star) {
     return;
   }
   const double ml = mu * load;
-  const double xi_max = 1.5 * ml / (8.0 * g_star * a);
+  // 1 / xi_max: one division where len / xi_max, xi_max / len and ml / xi_max took three (the divider bounds
+  // the force loop)
+  const double inv_xi_max = 8.0 * g_star * a / (1.5 * ml);
   const double len2 = x0 * x0 + x1 * x1 + x2 * x2;
   const double cd = ct * sqrt_a;  // damping coefficient at |xi| = 0
   if (len2 <= 0) {
@@ -61,8 +63,9 @@ inline double mindlin_damping_coefficient(const PairParams& p, double m_star) {
     return;
   }
   const double len = root(len2);
-  if (len < xi_max) {
-    const double r = 1.0 - len / xi_max;
+  const double u = len * inv_xi_max;  // |xi| / xi_max
+  if (u < 1.0) {
+    const double r = 1.0 - u;
     const double sr = root(r);
     const double fs = ml * (1.0 - r * sr) / len;  // along -xi
     const double fd = cd * root(sr);              // along -v_t
@@ -70,11 +73,11 @@ inline double mindlin_damping_coefficient(const PairParams& p, double m_star) {
     f[1] = -fs * x1 - fd * vt[1];
     f[2] = -fs * x2 - fd * vt[2];
   } else {
-    const double k = xi_max / len;
+    const double k = 1.0 / u;  // xi_max / |xi|
     x0 *= k;
     x1 *= k;
     x2 *= k;
-    const double fs = ml / xi_max;
+    const double fs = ml * inv_xi_max;
     f[0] = -fs * x0;
     f[1] = -fs * x1;
     f[2] = -fs * x2;
