@@ -22,7 +22,7 @@ template <unsigned F, bool Wall>
 [[gnu::always_inline]] inline void System::interact(int i, int j, const double* n, double gap, double rj,
                                                     const double* vj, const double* wj, double inv_mj,
                                                     double inv_ij, int mat_j, ContactHistory& h,
-                                                    PairMemo& memo) {
+                                                    [[maybe_unused]] ContactLogState* lg, PairMemo& memo) {
   auto& P = particles;
   const auto ui = static_cast<std::size_t>(i);
   const double ri = P.radius[ui];
@@ -88,13 +88,13 @@ template <unsigned F, bool Wall>
         overlap_j_ = j;
       }
       if constexpr ((F & kLog) != 0) {
-        if (h.t_start < 0) h.t_start = time_;
-        h.peak_overlap = std::max(h.peak_overlap, c.delta);
-        h.peak_force = std::max(h.peak_force, std::abs(c.fn));
+        if (lg->t_start < 0) lg->t_start = time_;
+        lg->peak_overlap = std::max(lg->peak_overlap, c.delta);
+        lg->peak_force = std::max(lg->peak_force, std::abs(c.fn));
       }
     } else {
       if constexpr ((F & (kMindlin | kLog | kJkr)) != 0)
-        if (h.live) release(h, i, j);
+        if (h.live) release(h, lg, i, j);
     }
   }
   if constexpr ((F & kVdw) != 0) {
@@ -150,6 +150,7 @@ void System::compute_forces() {
   // P.f and P.t are zero on entry: System::step() clears them after their last use, init() before the first
   // call
   constexpr bool kHistory = (F & (kMindlin | kJkr | kLog)) != 0;
+  constexpr bool kL = (F & kLog) != 0;  // the log's arrays (list_.log, large_log_, wall_log_) exist
   const double range = range_;
   const bool pinch = pinch_on_;
   const bool any_embedded = n_embedded_ > 0;
@@ -175,7 +176,7 @@ void System::compute_forces() {
       near[nn] = static_cast<int>(k);
       nn += in ? 1 : 0;
       if constexpr (kHistory)
-        if (!in && hist[k].live) release(hist[k], pi[k], pj[k]);
+        if (!in && hist[k].live) release(hist[k], kL ? &list_.log[k] : nullptr, pi[k], pj[k]);
     }
     for (std::size_t q = 0; q < nn; ++q) {
       const auto k = static_cast<std::size_t>(near[q]);
@@ -191,7 +192,7 @@ void System::compute_forces() {
       const double inv = 1.0 / dist;
       const double n[3] = {d0 * inv, d1 * inv, d2 * inv};
       interact<F, false>(pi[k], pj[k], n, dist - sum_r, rad[j], P.v[j].data(), P.w[j].data(), P.inv_mass[j],
-                         P.inv_inertia[j], P.material[j], hist[k], memo);
+                         P.inv_inertia[j], P.material[j], hist[k], kL ? &list_.log[k] : nullptr, memo);
     }
   }
   // large bodies against everything else, directly
@@ -199,6 +200,7 @@ void System::compute_forces() {
   for (std::size_t l = 0; l < large_.size(); ++l) {
     const auto L = static_cast<std::size_t>(large_[l]);
     auto& lh = large_hist_[l];
+    ContactLogState* llog = kL ? large_log_[l].data() : nullptr;
     const double xl0 = x[3 * L], xl1 = x[3 * L + 1], xl2 = x[3 * L + 2];
     const double rl = rad[L];
     const bool fixed_l = P.fixed[L] != 0;
@@ -211,7 +213,7 @@ void System::compute_forces() {
       const double dd = d0 * d0 + d1 * d1 + d2 * d2;
       if (dd > lim * lim) {
         if constexpr (kHistory)
-          if (lh[i].live) release(lh[i], static_cast<int>(i), static_cast<int>(L));
+          if (lh[i].live) release(lh[i], kL ? llog + i : nullptr, static_cast<int>(i), static_cast<int>(L));
         continue;
       }
       if (i == L) continue;
@@ -226,7 +228,7 @@ void System::compute_forces() {
       const double inv = 1.0 / dist;
       const double n[3] = {d0 * inv, d1 * inv, d2 * inv};
       interact<F, false>(static_cast<int>(i), static_cast<int>(L), n, dist - sum_r, rl, vl, wl, P.inv_mass[L],
-                         P.inv_inertia[L], P.material[L], lh[i], memo);
+                         P.inv_inertia[L], P.material[L], lh[i], kL ? llog + i : nullptr, memo);
       if (pinch && backed_[i] && !P.fixed[i] && sum_r - dist > options.pinch_overlap * rad[i])
         to_embed_.push_back(static_cast<int>(i));
     }
@@ -238,6 +240,7 @@ void System::compute_forces() {
     const int wm = walls_[w].material;
     const int wid = -1 - static_cast<int>(w);
     auto& wh = wall_hist_[w];
+    ContactLogState* wlog = kL ? wall_log_[w].data() : nullptr;
     const auto* plane = dynamic_cast<const PlaneWall*>(&s);
     memo = PairMemo{};
     const double zero[3] = {0, 0, 0};
@@ -249,7 +252,7 @@ void System::compute_forces() {
                            (x[3 * i + 2] - pp[2]) * pn[2] - rad[i];
         if (gap > range || P.fixed[i]) {
           if constexpr (kHistory)
-            if (wh[i].live && !P.fixed[i]) release(wh[i], static_cast<int>(i), wid);
+            if (wh[i].live && !P.fixed[i]) release(wh[i], kL ? wlog + i : nullptr, static_cast<int>(i), wid);
           continue;
         }
         if (gap < -rad[i]) {
@@ -257,7 +260,8 @@ void System::compute_forces() {
           through_wall_id_ = static_cast<int>(w);
         }
         if (pinch && gap < 0) backed_[i] = 1;
-        interact<F, true>(static_cast<int>(i), wid, pn, gap, 0.0, zero, zero, 0.0, 0.0, wm, wh[i], memo);
+        interact<F, true>(static_cast<int>(i), wid, pn, gap, 0.0, zero, zero, 0.0, 0.0, wm, wh[i],
+                          kL ? wlog + i : nullptr, memo);
       }
       continue;
     }
@@ -266,7 +270,7 @@ void System::compute_forces() {
       if (P.fixed[i]) continue;
       if (!s.nearest(P.x[i], P.radius[i], range, time_, wc)) {
         if constexpr (kHistory)
-          if (wh[i].live) release(wh[i], static_cast<int>(i), wid);
+          if (wh[i].live) release(wh[i], kL ? wlog + i : nullptr, static_cast<int>(i), wid);
         continue;
       }
       if (wc.gap < -P.radius[i]) {
@@ -275,7 +279,7 @@ void System::compute_forces() {
       }
       if (pinch && wc.gap < 0) backed_[i] = 1;
       interact<F, true>(static_cast<int>(i), wid, wc.normal.data(), wc.gap, 0.0, wc.wall_velocity.data(),
-                        zero, 0.0, 0.0, wm, wh[i], memo);
+                        zero, 0.0, 0.0, wm, wh[i], kL ? wlog + i : nullptr, memo);
     }
   }
   for (auto& b : body_) b->apply(P, time_);

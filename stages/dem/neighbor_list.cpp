@@ -137,14 +137,20 @@ void NeighborList::build(const Particles& p, const std::vector<int>& members) {
   }
   // carry the history over: both lists are sorted by (i, j)
   nhist_.assign(npi_.size(), ContactHistory{});
+  const bool carry_log = log_on_ && log.size() == pi.size();
+  nlog_.assign(log_on_ ? npi_.size() : 0, ContactLogState{});
   std::size_t o = 0;
   for (std::size_t q = 0; q < npi_.size() && o < pi.size(); ++q) {
     while (o < pi.size() && (pi[o] < npi_[q] || (pi[o] == npi_[q] && pj[o] < npj_[q]))) ++o;
-    if (o < pi.size() && pi[o] == npi_[q] && pj[o] == npj_[q] && history_active(hist[o])) nhist_[q] = hist[o];
+    if (o < pi.size() && pi[o] == npi_[q] && pj[o] == npj_[q] && history_active(hist[o])) {
+      nhist_[q] = hist[o];
+      if (carry_log) nlog_[q] = log[o];
+    }
   }
   pi.swap(npi_);
   pj.swap(npj_);
   hist.swap(nhist_);
+  log.swap(nlog_);
   cut2.resize(pi.size());
   for (std::size_t k = 0; k < pi.size(); ++k) {
     const auto i = static_cast<std::size_t>(pi[k]), j = static_cast<std::size_t>(pj[k]);

@@ -29,9 +29,13 @@ class NeighborList {
   std::vector<int> pi, pj;
   std::vector<ContactHistory> hist;
   std::vector<double> cut2;
+  // the contact log's fields of each pair, carried over with hist; empty unless set_log(true)
+  std::vector<ContactLogState> log;
+  void set_log(bool on) { log_on_ = on; }
 
  private:
   double range_ = 0, skin_ = 0;
+  bool log_on_ = false;
   long builds_ = 0;
   std::vector<int> members_;
   std::vector<Vec3> x_ref_;
@@ -41,6 +45,7 @@ class NeighborList {
   std::vector<long long> cx_, cy_, cz_;
   std::vector<int> npi_, npj_;
   std::vector<ContactHistory> nhist_;
+  std::vector<ContactLogState> nlog_;
 };
 
 }  // namespace dpiflow::dem

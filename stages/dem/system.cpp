@@ -139,9 +139,14 @@ void System::init(double dt) {
   list_.pi.clear();
   list_.pj.clear();
   list_.hist.clear();
+  list_.log.clear();
+  list_.set_log(log_contacts_);
   list_.build(particles, small_);
   large_hist_.assign(large_.size(), std::vector<ContactHistory>(n));
   wall_hist_.assign(walls_.size(), std::vector<ContactHistory>(n));
+  const std::size_t nlog = log_contacts_ ? n : 0;
+  large_log_.assign(large_.size(), std::vector<ContactLogState>(nlog));
+  wall_log_.assign(walls_.size(), std::vector<ContactLogState>(nlog));
   stats_ = RunStats{};
   log_.clear();
   max_overlap_ratio_ = 0;
@@ -166,8 +171,12 @@ void System::compute_forces_dispatch() {
   (this->*force_fn_)();
 }
 
-void System::release(ContactHistory& h, int i, int j) {  // the force loop calls it on live histories only
-  if (h.t_start >= 0 && log_contacts_) log_.push_back({i, j, h.t_start, time_, h.peak_overlap, h.peak_force});
+void System::release(ContactHistory& h, ContactLogState* lg, int i, int j) {  // on live histories only
+  if (lg) {
+    if (lg->t_start >= 0 && log_contacts_)
+      log_.push_back({i, j, lg->t_start, time_, lg->peak_overlap, lg->peak_force});
+    *lg = ContactLogState{};
+  }
   h = ContactHistory{};
 }
 
@@ -181,7 +190,9 @@ void System::embed(std::size_t i) {
   P.inv_inertia[i] = 0;
   P.v[i].setZero();
   P.w[i].setZero();
-  for (std::size_t l = 0; l < large_.size(); ++l) release(large_hist_[l][i], static_cast<int>(i), large_[l]);
+  for (std::size_t l = 0; l < large_.size(); ++l)
+    release(large_hist_[l][i], large_log_[l].empty() ? nullptr : &large_log_[l][i], static_cast<int>(i),
+            large_[l]);
 }
 
 void System::step() {
@@ -364,17 +375,17 @@ void System::for_each_near(double range, const std::function<void(int, int, doub
 }
 
 void System::close_contact_log() {
-  auto close = [&](ContactHistory& h, int i, int j) {
+  auto close = [&](ContactLogState& h, int i, int j) {
     if (h.t_start >= 0) log_.push_back({i, j, h.t_start, time_, h.peak_overlap, h.peak_force});
     h.t_start = -1;
   };
-  for (std::size_t k = 0; k < list_.pi.size(); ++k) close(list_.hist[k], list_.pi[k], list_.pj[k]);
+  for (std::size_t k = 0; k < list_.log.size(); ++k) close(list_.log[k], list_.pi[k], list_.pj[k]);
   for (std::size_t l = 0; l < large_.size(); ++l)
-    for (std::size_t i = 0; i < particles.size(); ++i)
-      close(large_hist_[l][i], static_cast<int>(i), large_[l]);
+    for (std::size_t i = 0; i < large_log_[l].size(); ++i)
+      close(large_log_[l][i], static_cast<int>(i), large_[l]);
   for (std::size_t w = 0; w < walls_.size(); ++w)
-    for (std::size_t i = 0; i < particles.size(); ++i)
-      close(wall_hist_[w][i], static_cast<int>(i), -1 - static_cast<int>(w));
+    for (std::size_t i = 0; i < wall_log_[w].size(); ++i)
+      close(wall_log_[w][i], static_cast<int>(i), -1 - static_cast<int>(w));
 }
 
 }  // namespace dpiflow::dem

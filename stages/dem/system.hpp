@@ -103,11 +103,12 @@ class System {
 
  private:
   void compute_forces_dispatch();
-  void release(ContactHistory& h, int i, int j);
+  void release(ContactHistory& h, ContactLogState* lg, int i, int j);
   void embed(std::size_t i);
   template <unsigned F, bool Wall>
   void interact(int i, int j, const double* n, double gap, double rj, const double* vj, const double* wj,
-                double inv_mj, double inv_ij, int mat_j, ContactHistory& h, PairMemo& memo);
+                double inv_mj, double inv_ij, int mat_j, ContactHistory& h, ContactLogState* lg,
+                PairMemo& memo);
 
   std::vector<WallEntry> walls_;
   std::vector<std::string> effect_names_;
@@ -117,6 +118,7 @@ class System {
   std::vector<int> small_, large_;
   NeighborList list_;
   std::vector<std::vector<ContactHistory>> large_hist_, wall_hist_;
+  std::vector<std::vector<ContactLogState>> large_log_, wall_log_;  // with the contact log only
   std::vector<ContactRecord> log_;
   std::vector<int> near_;  // force loop scratch: listed pairs within range this step
   // pinch state: backed_[i] = i touched a wall (last step) or an embedded particle (this step)

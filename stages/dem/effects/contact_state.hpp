@@ -22,18 +22,25 @@ inline double root(double x) {
 }
 
 // Per-contact history, kept across neighbour rebuilds (neighbor_list.hpp carries it over). Zero (all fields
-// at their defaults) = no contact: active() says whether anything has to be carried or released.
-struct ContactHistory {
-  Vec3 xi = Vec3::Zero();   // tangential spring displacement (Mindlin), m
-  double s = 0;             // JKR: sqrt of the last step's contact radius (0 = not in JKR contact), m^(1/2)
-  double s_prev = 0;        // JKR: the same one step earlier (0 = none): the root is extrapolated from these
-  double s_prev2 = 0;       // JKR: the same two steps earlier (0 = none)
-  double jkr_sf = 0;        // JKR: s_f = (R* c / 4)^(1/3) of this contact, computed when it forms
-  double t_start = -1;      // log only: time the contact started (-1 = not in contact)
-  double peak_overlap = 0;  // log only
-  double peak_force = 0;    // log only: peak normal force, N
-  bool live = false;        // set by the force loop while touching; cleared (with everything) on release
-  bool active() const { return live || s > 0 || t_start >= 0 || xi.x() != 0 || xi.y() != 0 || xi.z() != 0; }
+// at their defaults) = no contact: active() says whether anything has to be carried or released. One cache
+// line: the force loop streams through these (the contact log's fields are kept apart, ContactLogState).
+struct alignas(64) ContactHistory {
+  Vec3 xi = Vec3::Zero();  // tangential spring displacement (Mindlin), m
+  double s = 0;            // JKR: sqrt of the last step's contact radius (0 = not in JKR contact), m^(1/2)
+  double s_prev = 0;       // JKR: the same one step earlier (0 = none): the root is extrapolated from these
+  double s_prev2 = 0;      // JKR: the same two steps earlier (0 = none)
+  double jkr_sf = 0;       // JKR: s_f = (R* c / 4)^(1/3) of this contact, computed when it forms
+  bool live = false;       // set by the force loop while touching; cleared (with everything) on release
+  bool active() const { return live || s > 0 || xi.x() != 0 || xi.y() != 0 || xi.z() != 0; }
+};
+static_assert(sizeof(ContactHistory) == 64, "one cache line per contact history");
+
+// The contact log's per-contact fields, in arrays beside the histories that exist only while the log is on.
+// t_start >= 0 only while the history is live (both are reset on release).
+struct ContactLogState {
+  double t_start = -1;      // time the contact started (-1 = not in contact)
+  double peak_overlap = 0;  //
+  double peak_force = 0;    // peak normal force, N
 };
 
 struct ContactRecord {
