@@ -50,8 +50,8 @@ inline double mindlin_damping_coefficient(const PairParams& p, double m_star) {
     return;
   }
   const double ml = mu * load;
-  // 1 / xi_max: one division where len / xi_max, xi_max / len and ml / xi_max took three (the divider bounds
-  // the force loop)
+  // 1 / xi_max: one division where len / xi_max, xi_max / len and ml / xi_max took three (divisions and roots
+  // weigh on the force loop more than their instruction count)
   const double inv_xi_max = 8.0 * g_star * a / (1.5 * ml);
   const double len2 = x0 * x0 + x1 * x1 + x2 * x2;
   const double cd = ct * sqrt_a;  // damping coefficient at |xi| = 0

@@ -21,7 +21,7 @@ constexpr double kRollingOmegaEps = 1.0;  // rad/s [choice]
   if (wn <= 0) return;
   double m = mu_r_r_star * load;
   // limited to the torque that would stop w_t in one step, wn / (inv_inertia_sum dt); compared without the
-  // division (the divider is the force loop's bottleneck), which is taken only when the limit applies
+  // division (divisions weigh on the force loop), which is taken only when the limit applies
   const double q = inv_inertia_sum * dt;
   if (inv_inertia_sum > 0 && m * q > wn) m = wn / q;
   // -m w_t / max(|w_t|, w_eps): one division for the three components
