@@ -21,7 +21,8 @@ namespace dpiflow::dem {
 template <unsigned F, bool Wall>
 [[gnu::always_inline]] inline void System::interact(int i, int j, const double* n, double gap, double rj,
                                                     const double* vj, const double* wj, double inv_mj,
-                                                    double inv_ij, int mat_j, ContactHistory& h) {
+                                                    double inv_ij, int mat_j, ContactHistory& h,
+                                                    [[maybe_unused]] ContactLogState* lg, PairMemo& memo) {
   auto& P = particles;
   const auto ui = static_cast<std::size_t>(i);
   const double ri = P.radius[ui];
@@ -29,15 +30,36 @@ template <unsigned F, bool Wall>
   c.p = &materials.pair(P.material[ui], mat_j);
   c.n = Vec3(n[0], n[1], n[2]);
   c.delta = -gap;
-  if constexpr (Wall)
-    c.r_star = ri;
-  else
-    c.r_star = ri * rj / (ri + rj);
   const double inv_m = P.inv_mass[ui] + inv_mj;
-  c.m_star = inv_m > 0 ? 1.0 / inv_m : P.mass[ui];
+  const double mi = P.mass[ui];
+  if (!(memo.p == c.p && memo.ri == ri && memo.rj == rj && memo.inv_m == inv_m && memo.mi == mi)) {
+    memo.p = c.p;
+    memo.ri = ri;
+    memo.rj = rj;
+    memo.inv_m = inv_m;
+    memo.mi = mi;
+    if constexpr (Wall)
+      memo.r_star = ri;
+    else
+      memo.r_star = ri * rj / (ri + rj);
+    memo.m_star = inv_m > 0 ? 1.0 / inv_m : mi;
+    if constexpr ((F & kDamping) != 0) memo.damping = effects::damping_coefficient(*c.p, memo.m_star);
+    if constexpr ((F & kMindlin) != 0) memo.mindlin = effects::mindlin_damping_coefficient(*c.p, memo.m_star);
+    if constexpr ((F & kVdw) != 0) {
+      if (c.p->hamaker > 0) {
+        if constexpr (Wall)
+          memo.vdw_min = effects::vdw_sphere_plane(c.p->hamaker, ri, options.h_min);
+        else
+          memo.vdw_min = effects::vdw_sphere_sphere(c.p->hamaker, ri, rj, options.h_min);
+      }
+    }
+  }
+  c.r_star = memo.r_star;
+  c.m_star = memo.m_star;
   if constexpr ((F & kHertz) != 0) effects::hertz(c);
   if constexpr ((F & kJkr) != 0) effects::jkr(c, h);
   double ft[3] = {0, 0, 0};
+  double mr[3] = {0, 0, 0};  // rolling torque on i (minus on j)
   if constexpr ((F & (kHertz | kJkr)) != 0) {
     if (c.touching) {
       h.live = true;
@@ -49,15 +71,16 @@ template <unsigned F, bool Wall>
       const double vr1 = vi[1] - vj[1] - (s2 * n[0] - s0 * n[2]);
       const double vr2 = vi[2] - vj[2] - (s0 * n[1] - s1 * n[0]);
       const double vn = vr0 * n[0] + vr1 * n[1] + vr2 * n[2];
-      if constexpr ((F & kDamping) != 0) effects::damping(c, vn);
+      if constexpr ((F & kDamping) != 0) c.fn -= memo.damping * c.sqrt_a * vn;  // effects::damping()
       if constexpr ((F & kMindlin) != 0) {
         const double vt[3] = {vr0 - vn * n[0], vr1 - vn * n[1], vr2 - vn * n[2]};
-        effects::mindlin_xyz(h.xi.data(), n, vt, c.p->mu_s, c.p->g_star,
-                             effects::mindlin_damping_coefficient(*c.p, c.m_star), c.a, c.sqrt_a, c.load, dt_,
-                             ft);
+        effects::mindlin_xyz(h.xi.data(), n, vt, c.p->mu_s, c.p->g_star, memo.mindlin, c.a, c.sqrt_a, c.load,
+                             dt_, ft);
       }
-      if constexpr ((F & kRolling) != 0)
-        effects::rolling(c, P.w[ui] - Vec3(wj[0], wj[1], wj[2]), P.inv_inertia[ui] + inv_ij, dt_);
+      if constexpr ((F & kRolling) != 0) {
+        const double wr[3] = {wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]};
+        effects::rolling_xyz(wr, n, c.p->mu_r * c.r_star, c.load, P.inv_inertia[ui] + inv_ij, dt_, mr);
+      }
       const double rmin = Wall ? ri : std::min(ri, rj);
       if (c.delta > max_overlap_ratio_ * rmin) {  // the guard's largest overlap / smaller radius
         max_overlap_ratio_ = c.delta / rmin;
@@ -65,19 +88,21 @@ template <unsigned F, bool Wall>
         overlap_j_ = j;
       }
       if constexpr ((F & kLog) != 0) {
-        if (h.t_start < 0) h.t_start = time_;
-        h.peak_overlap = std::max(h.peak_overlap, c.delta);
-        h.peak_force = std::max(h.peak_force, std::abs(c.fn));
+        if (lg->t_start < 0) lg->t_start = time_;
+        lg->peak_overlap = std::max(lg->peak_overlap, c.delta);
+        lg->peak_force = std::max(lg->peak_force, std::abs(c.fn));
       }
     } else {
       if constexpr ((F & (kMindlin | kLog | kJkr)) != 0)
-        if (h.live) release(h, i, j);
+        if (h.live) release(h, lg, i, j);
     }
   }
   if constexpr ((F & kVdw) != 0) {
     if (gap <= options.h_cut && c.p->hamaker > 0) {
       const double h_eff = std::max(gap, options.h_min);
-      if constexpr (Wall)
+      if (h_eff == options.h_min)
+        c.fn -= memo.vdw_min;
+      else if constexpr (Wall)
         c.fn -= effects::vdw_sphere_plane(c.p->hamaker, ri, h_eff);
       else
         c.fn -= effects::vdw_sphere_sphere(c.p->hamaker, ri, rj, h_eff);
@@ -105,12 +130,7 @@ template <unsigned F, bool Wall>
     const double q1 = -(n[2] * ft[0] - n[0] * ft[2]);
     const double q2 = -(n[0] * ft[1] - n[1] * ft[0]);
     double* ti = P.t[ui].data();
-    double m0 = 0, m1 = 0, m2 = 0;
-    if constexpr ((F & kRolling) != 0) {
-      m0 = c.mr.x();
-      m1 = c.mr.y();
-      m2 = c.mr.z();
-    }
+    const double m0 = mr[0], m1 = mr[1], m2 = mr[2];
     ti[0] += ri * q0 + m0;
     ti[1] += ri * q1 + m1;
     ti[2] += ri * q2 + m2;
@@ -130,11 +150,13 @@ void System::compute_forces() {
   // P.f and P.t are zero on entry: System::step() clears them after their last use, init() before the first
   // call
   constexpr bool kHistory = (F & (kMindlin | kJkr | kLog)) != 0;
+  constexpr bool kL = (F & kLog) != 0;  // the log's arrays (list_.log, large_log_, wall_log_) exist
   const double range = range_;
   const bool pinch = pinch_on_;
   const bool any_embedded = n_embedded_ > 0;
   const double* x = P.x.data()->data();
   const double* rad = P.radius.data();
+  PairMemo memo;  // reset before each loop below: the wall loop computes other constants from the same key
   // small-small pairs from the Verlet list, in two passes: a lean one over every listed pair that keeps those
   // in range (and releases the histories of those that left it), then the contacts
   {
@@ -154,7 +176,7 @@ void System::compute_forces() {
       near[nn] = static_cast<int>(k);
       nn += in ? 1 : 0;
       if constexpr (kHistory)
-        if (!in && hist[k].live) release(hist[k], pi[k], pj[k]);
+        if (!in && hist[k].live) release(hist[k], kL ? &list_.log[k] : nullptr, pi[k], pj[k]);
     }
     for (std::size_t q = 0; q < nn; ++q) {
       const auto k = static_cast<std::size_t>(near[q]);
@@ -170,13 +192,15 @@ void System::compute_forces() {
       const double inv = 1.0 / dist;
       const double n[3] = {d0 * inv, d1 * inv, d2 * inv};
       interact<F, false>(pi[k], pj[k], n, dist - sum_r, rad[j], P.v[j].data(), P.w[j].data(), P.inv_mass[j],
-                         P.inv_inertia[j], P.material[j], hist[k]);
+                         P.inv_inertia[j], P.material[j], hist[k], kL ? &list_.log[k] : nullptr, memo);
     }
   }
   // large bodies against everything else, directly
+  memo = PairMemo{};
   for (std::size_t l = 0; l < large_.size(); ++l) {
     const auto L = static_cast<std::size_t>(large_[l]);
     auto& lh = large_hist_[l];
+    ContactLogState* llog = kL ? large_log_[l].data() : nullptr;
     const double xl0 = x[3 * L], xl1 = x[3 * L + 1], xl2 = x[3 * L + 2];
     const double rl = rad[L];
     const bool fixed_l = P.fixed[L] != 0;
@@ -189,7 +213,7 @@ void System::compute_forces() {
       const double dd = d0 * d0 + d1 * d1 + d2 * d2;
       if (dd > lim * lim) {
         if constexpr (kHistory)
-          if (lh[i].live) release(lh[i], static_cast<int>(i), static_cast<int>(L));
+          if (lh[i].live) release(lh[i], kL ? llog + i : nullptr, static_cast<int>(i), static_cast<int>(L));
         continue;
       }
       if (i == L) continue;
@@ -204,7 +228,7 @@ void System::compute_forces() {
       const double inv = 1.0 / dist;
       const double n[3] = {d0 * inv, d1 * inv, d2 * inv};
       interact<F, false>(static_cast<int>(i), static_cast<int>(L), n, dist - sum_r, rl, vl, wl, P.inv_mass[L],
-                         P.inv_inertia[L], P.material[L], lh[i]);
+                         P.inv_inertia[L], P.material[L], lh[i], kL ? llog + i : nullptr, memo);
       if (pinch && backed_[i] && !P.fixed[i] && sum_r - dist > options.pinch_overlap * rad[i])
         to_embed_.push_back(static_cast<int>(i));
     }
@@ -216,7 +240,9 @@ void System::compute_forces() {
     const int wm = walls_[w].material;
     const int wid = -1 - static_cast<int>(w);
     auto& wh = wall_hist_[w];
+    ContactLogState* wlog = kL ? wall_log_[w].data() : nullptr;
     const auto* plane = dynamic_cast<const PlaneWall*>(&s);
+    memo = PairMemo{};
     const double zero[3] = {0, 0, 0};
     if (plane) {
       const double pn[3] = {plane->normal().x(), plane->normal().y(), plane->normal().z()};
@@ -226,7 +252,7 @@ void System::compute_forces() {
                            (x[3 * i + 2] - pp[2]) * pn[2] - rad[i];
         if (gap > range || P.fixed[i]) {
           if constexpr (kHistory)
-            if (wh[i].live && !P.fixed[i]) release(wh[i], static_cast<int>(i), wid);
+            if (wh[i].live && !P.fixed[i]) release(wh[i], kL ? wlog + i : nullptr, static_cast<int>(i), wid);
           continue;
         }
         if (gap < -rad[i]) {
@@ -234,7 +260,8 @@ void System::compute_forces() {
           through_wall_id_ = static_cast<int>(w);
         }
         if (pinch && gap < 0) backed_[i] = 1;
-        interact<F, true>(static_cast<int>(i), wid, pn, gap, 0.0, zero, zero, 0.0, 0.0, wm, wh[i]);
+        interact<F, true>(static_cast<int>(i), wid, pn, gap, 0.0, zero, zero, 0.0, 0.0, wm, wh[i],
+                          kL ? wlog + i : nullptr, memo);
       }
       continue;
     }
@@ -243,7 +270,7 @@ void System::compute_forces() {
       if (P.fixed[i]) continue;
       if (!s.nearest(P.x[i], P.radius[i], range, time_, wc)) {
         if constexpr (kHistory)
-          if (wh[i].live) release(wh[i], static_cast<int>(i), wid);
+          if (wh[i].live) release(wh[i], kL ? wlog + i : nullptr, static_cast<int>(i), wid);
         continue;
       }
       if (wc.gap < -P.radius[i]) {
@@ -252,7 +279,7 @@ void System::compute_forces() {
       }
       if (pinch && wc.gap < 0) backed_[i] = 1;
       interact<F, true>(static_cast<int>(i), wid, wc.normal.data(), wc.gap, 0.0, wc.wall_velocity.data(),
-                        zero, 0.0, 0.0, wm, wh[i]);
+                        zero, 0.0, 0.0, wm, wh[i], kL ? wlog + i : nullptr, memo);
     }
   }
   for (auto& b : body_) b->apply(P, time_);

@@ -31,7 +31,7 @@ struct WallEntry {
 struct SystemOptions {
   double h_min = 0.4e-9;       // vdW minimum separation, m [choice]
   double h_cut = 100e-9;       // vdW cut-off, m [choice]
-  double skin = 0;             // Verlet skin, m; 0 = 0.25 x the smallest diameter
+  double skin = 0;             // Verlet skin, m; 0 = 0.5 x the smallest diameter
   double large_ratio = 4;      // bodies with radius > large_ratio x the smallest radius are handled apart
   double overlap_limit = 0.5;  // guard: overlap / smaller radius
   // Pinch: a small particle pressed by a large body against a wall (or against a particle already embedded)
@@ -103,11 +103,12 @@ class System {
 
  private:
   void compute_forces_dispatch();
-  void release(ContactHistory& h, int i, int j);
+  void release(ContactHistory& h, ContactLogState* lg, int i, int j);
   void embed(std::size_t i);
   template <unsigned F, bool Wall>
   void interact(int i, int j, const double* n, double gap, double rj, const double* vj, const double* wj,
-                double inv_mj, double inv_ij, int mat_j, ContactHistory& h);
+                double inv_mj, double inv_ij, int mat_j, ContactHistory& h, ContactLogState* lg,
+                PairMemo& memo);
 
   std::vector<WallEntry> walls_;
   std::vector<std::string> effect_names_;
@@ -117,6 +118,7 @@ class System {
   std::vector<int> small_, large_;
   NeighborList list_;
   std::vector<std::vector<ContactHistory>> large_hist_, wall_hist_;
+  std::vector<std::vector<ContactLogState>> large_log_, wall_log_;  // with the contact log only
   std::vector<ContactRecord> log_;
   std::vector<int> near_;  // force loop scratch: listed pairs within range this step
   // pinch state: backed_[i] = i touched a wall (last step) or an embedded particle (this step)
