@@ -94,12 +94,23 @@ std::vector<ExplainLine> explain_impact_params(const Json& p) {
           "peak deceleration / F_vdw = " +
           g(pull / std::max(n.f_vdw, 1e-300)) + " (the detachment mechanism)");
   const double stk = n.stokes_time / window;
-  add("drag", (stk > 100 && n.drag_over_vdw < 1e-3) ? "included but cannot matter" : "",
-      stk < 10 ? "omitted but would matter" : "",
+  // Drag rolls an adhered drug over the carrier once its moment about the contact, F_d r, exceeds the rolling
+  // resistance mu_r' R* F_n with the adhesive load F_n ~ F_vdw (docs/impact.md, "Flow stripping").
+  const double rd = 0.5 * cc.drug.diameter;
+  const double mu_r =
+      dem::MaterialTable::combine(to_material(cc.drug, "d"), to_material(cc.carrier, "c")).mu_r;
+  const double resist = has(e, "rolling") ? mu_r * (rd * rc / (rd + rc)) / rd * n.f_vdw : 0.0;
+  const double drag_over_rolling = resist > 0 ? n.drag / resist : INFINITY;
+  std::string drag_flag = (stk > 100 && n.drag_over_vdw < 1e-3) ? "included but cannot matter" : "";
+  if (has(e, "drag") && n.drag > 0 && drag_over_rolling > 1)
+    drag_flag = "the air alone rolls drug over the carrier (drag > rolling resistance): flow stripping";
+  add("drag", drag_flag, stk < 10 ? "omitted but would matter" : "",
       "drug Re_p = " + g(n.re) + " at " + g(slip) + " m/s slip (" + c.flow +
           (layer ? ", at the carrier's top" : "") + "); Stokes time " + g(n.stokes_time) + " s = " + g(stk) +
           " x the end window (released fragments follow the air); drag / F_vdw = " + g(n.drag_over_vdw) +
-          " (the air alone does not detach drug when << 1); Cunningham factor " + g(n.cunningham));
+          " (the air alone does not pull drug off when << 1); drag / rolling resistance = " +
+          g(drag_over_rolling) + " (the air rolls drug over the carrier when > 1); Cunningham factor " +
+          g(n.cunningham));
   add("gravity", n.bond > 1e3 ? "included but cannot matter" : "",
       n.bond < 10 ? "omitted but would matter" : "",
       "weight of a drug " + g(n.weight) + " N; Bond number " + g(n.bond) + "; harmless");

@@ -11,7 +11,8 @@ namespace dpiflow::impact {
 struct ExplainLine {
   std::string effect;
   bool active = false;
-  std::string flag;     // "" | "included but cannot matter" | "omitted but would matter"
+  std::string flag;     // "" | "included but cannot matter" | "omitted but would matter" | a warning
+                        // that the effect changes what the scene measures (drag: flow stripping)
   std::string numbers;  // the evidence, e.g. "Bond number F_vdw/mg = 2.3e+06"
 };
 

@@ -5,6 +5,7 @@
 // 100 um) at 1 m/s, normal impact.
 #include <gtest/gtest.h>
 
+#include "stages/impact/explain.hpp"
 #include "stages/impact/impact_model.hpp"
 #include "tests/impact/impact_helpers.hpp"
 
@@ -44,6 +45,23 @@ TEST(ImpactFlow, UniformFullSlipRollsDrugOff) {
   expect_consistent(o);
   // drag 9.7 nN on a 2 um drug against a rolling resistance of ~1.4 nN: a large share leaves (0.57 measured)
   EXPECT_GT(o.af, 0.2);
+}
+
+// `dpiflow explain` predicts the stripping from drag against the rolling resistance mu_r' R* F_vdw / r: the
+// uniform 20 m/s stream exceeds it (9.7 nN against ~1.4 nN), the default layer (about 2 m/s at the carrier's
+// top) does not.
+TEST(ImpactFlow, ExplainFlagsFlowStrippingOnlyForTheUniformStream) {
+  auto drag_line = [](const Json& p) {
+    for (const auto& l : explain_impact_params(p))
+      if (l.effect == "drag") return l;
+    ADD_FAILURE() << "no drag line";
+    return ExplainLine{};
+  };
+  Json uniform = slow_sparse_impact();
+  uniform["flow"] = "uniform";
+  const auto u = drag_line(uniform), d = drag_line(slow_sparse_impact());
+  EXPECT_NE(u.flag.find("flow stripping"), std::string::npos) << u.numbers;
+  EXPECT_EQ(d.flag, "") << d.numbers;
 }
 
 }  // namespace
