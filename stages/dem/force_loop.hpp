@@ -71,7 +71,7 @@ template <unsigned F, bool Wall>
       const double vr1 = vi[1] - vj[1] - (s2 * n[0] - s0 * n[2]);
       const double vr2 = vi[2] - vj[2] - (s0 * n[1] - s1 * n[0]);
       const double vn = vr0 * n[0] + vr1 * n[1] + vr2 * n[2];
-      if constexpr ((F & kDamping) != 0) c.fn -= memo.damping * c.sqrt_a * vn;  // effects::damping()
+      if constexpr ((F & kDamping) != 0) effects::damping(c, memo.damping, vn);
       if constexpr ((F & kMindlin) != 0) {
         const double vt[3] = {vr0 - vn * n[0], vr1 - vn * n[1], vr2 - vn * n[2]};
         effects::mindlin_xyz(h.xi.data(), n, vt, c.p->mu_s, c.p->g_star, memo.mindlin, c.a, c.sqrt_a, c.load,

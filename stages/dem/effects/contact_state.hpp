@@ -74,7 +74,6 @@ struct ContactState {
   double load = 0;         // |F_cn|: the elastic load friction and rolling scale with
   double fn = 0;           // normal force along n on i
   Vec3 ft = Vec3::Zero();  // tangential force on i
-  Vec3 mr = Vec3::Zero();  // rolling torque on i (minus on j)
 };
 
 }  // namespace dpiflow::dem

@@ -15,8 +15,9 @@ inline double damping_coefficient(const PairParams& p, double m_star) {
   return p.c_n * root(6.0 * m_star * p.e_star);
 }
 
-inline void damping(ContactState& c, double v_n) {
-  c.fn -= damping_coefficient(*c.p, c.m_star) * c.sqrt_a * v_n;
+// coefficient = damping_coefficient(*c.p, c.m_star), which the force loop keeps per pair
+inline void damping(ContactState& c, double coefficient, double v_n) {
+  c.fn -= coefficient * c.sqrt_a * v_n;
 }
 
 }  // namespace dpiflow::dem::effects

@@ -31,10 +31,4 @@ constexpr double kRollingOmegaEps = 1.0;  // rad/s [choice]
   mr[2] = k * wt2;
 }
 
-inline void rolling(ContactState& c, const Vec3& w_rel, double inv_inertia_sum, double dt) {
-  double mr[3] = {0, 0, 0};
-  rolling_xyz(w_rel.data(), c.n.data(), c.p->mu_r * c.r_star, c.load, inv_inertia_sum, dt, mr);
-  c.mr = Vec3(mr[0], mr[1], mr[2]);
-}
-
 }  // namespace dpiflow::dem::effects
