@@ -2,7 +2,7 @@
 #   impact grid (one carrier size, 4 velocities x 3 angles, reduced drug count) -> surfaces -> inhaler at two flow
 #   rates (200 carriers) -> dispersion (paper Eq. 6) -> FPF tables.
 # Run:     dpiflow run workflows/quickstart.yaml
-# Results: dpiflow query dispersion -w workflows/quickstart.yaml
+# Results: dpiflow query dispersion -w workflows/quickstart.yaml   (rows of this campaign; --all-campaigns for all)
 #          dpiflow report quickstart -w workflows/quickstart.yaml --out results/quickstart-report
 campaign: quickstart
 store: ../results/quickstart.sqlite

@@ -11,6 +11,7 @@ namespace {
 
 struct ExportOptions {
   std::string view, format = "csv", out, campaign;
+  bool all_campaigns = false;
   std::vector<std::string> where, order;
 };
 
@@ -26,7 +27,9 @@ CommandRegistrar reg("export", 53, [](CLI::App& app, AppContext&) {
   sub->add_option("--out", o->out, "output file (default: standard output)");
   sub->add_option("--where", o->where, "COLUMN OP VALUE, as for query; repeat to AND");
   sub->add_option("--order", o->order, "order by COLUMN [desc], comma-separated")->delimiter(',');
-  sub->add_option("--campaign", o->campaign, "only tasks of this campaign");
+  auto* camp = sub->add_option("--campaign", o->campaign,
+                               "only tasks of this campaign (default with -w: the workflow's)");
+  sub->add_flag("--all-campaigns", o->all_campaigns, "rows of every campaign in the store")->excludes(camp);
   return std::function<int()>([o, store]() {
     return run_store_command([&]() {
       const auto fmt = store::parse_format(o->format);
@@ -36,6 +39,8 @@ CommandRegistrar reg("export", 53, [](CLI::App& app, AppContext&) {
       q.where = o->where;
       q.order = o->order;
       q.campaign = o->campaign;
+      if (q.campaign.empty() && !o->all_campaigns && !store->workflow.empty())
+        q.campaign = workflow_campaign(store->workflow);
       auto t = reader.query(q);
       if (o->out.empty()) {
         store::write_table(t, fmt, std::cout);

@@ -13,6 +13,7 @@ struct QueryOptions {
   std::vector<std::string> where, columns, order;
   std::int64_t limit = -1;
   std::string campaign;
+  bool all_campaigns = false;
   std::string format = "table";
 };
 
@@ -25,7 +26,9 @@ CommandRegistrar reg("query", 50, [](CLI::App& app, AppContext&) {
   sub->add_option("--columns", o->columns, "columns to show, comma-separated (default: all)")->delimiter(',');
   sub->add_option("--order", o->order, "order by COLUMN [desc], comma-separated")->delimiter(',');
   sub->add_option("--limit", o->limit, "at most N rows");
-  sub->add_option("--campaign", o->campaign, "only tasks of this campaign");
+  auto* camp = sub->add_option("--campaign", o->campaign,
+                               "only tasks of this campaign (default with -w: the workflow's)");
+  sub->add_flag("--all-campaigns", o->all_campaigns, "rows of every campaign in the store")->excludes(camp);
   sub->add_option("--format", o->format, "table, csv or json")->capture_default_str();
   sub->footer(
       "Example: dpiflow query impact -w workflows/paper.yaml --where 'velocity_m_s >= 10' "
@@ -52,6 +55,8 @@ CommandRegistrar reg("query", 50, [](CLI::App& app, AppContext&) {
       q.order = o->order;
       if (o->limit >= 0) q.limit = o->limit;
       q.campaign = o->campaign;
+      if (q.campaign.empty() && !o->all_campaigns && !store->workflow.empty())
+        q.campaign = workflow_campaign(store->workflow);
       store::write_table(reader.query(q), fmt, std::cout);
       return int(kOk);
     });

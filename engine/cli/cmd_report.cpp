@@ -3,11 +3,8 @@
 #include <filesystem>
 #include <iostream>
 
-#include <yaml-cpp/yaml.h>
-
 #include "engine/cli/commands.hpp"
 #include "engine/cli/store_option.hpp"
-#include "engine/core/diagnostic.hpp"
 #include "store/report/report.hpp"
 
 namespace dpiflow::cli {
@@ -19,27 +16,6 @@ struct ReportCliOptions {
   std::string gnuplot = "gnuplot";
   bool no_plots = false;
 };
-
-// The workflow's `campaign:` when CAMPAIGN is not given with -w.
-std::string campaign_of(const std::string& workflow) {
-  Diagnostic d;
-  d.file = workflow;
-  d.path = "campaign";
-  try {
-    const YAML::Node root = YAML::LoadFile(workflow);
-    const YAML::Node c = root.IsMap() ? root["campaign"] : YAML::Node();
-    if (c && c.IsScalar() && !c.Scalar().empty()) return c.Scalar();
-    d.line = 1;
-    d.column = 1;
-    d.message = "missing: give CAMPAIGN on the command line or a `campaign:` key in the workflow";
-  } catch (const YAML::Exception& e) {
-    d.line = e.mark.line + 1;
-    d.column = e.mark.column + 1;
-    d.path = "";
-    d.message = "malformed YAML: " + e.msg;
-  }
-  throw InputError({d});
-}
 
 CommandRegistrar reg("report", 60, [](CLI::App& app, AppContext& ctx) {
   auto* sub = app.add_subcommand("report", "Write a campaign's tables, summary.md and report.html (plots)");
@@ -60,7 +36,7 @@ CommandRegistrar reg("report", 60, [](CLI::App& app, AppContext& ctx) {
           std::cerr << "dpiflow: error: report: give CAMPAIGN (or -w WORKFLOW.yaml to take its campaign)\n";
           return int(kBadInput);
         }
-        ro.campaign = campaign_of(store->workflow);
+        ro.campaign = workflow_campaign(store->workflow);
       }
       ro.out_dir = o->out.empty() ? "report-" + ro.campaign : o->out;
       ro.gnuplot = o->gnuplot;

@@ -18,13 +18,17 @@ CommandRegistrar reg("status", 40, [](CLI::App& app, AppContext&) {
   auto campaign = std::make_shared<std::string>();
   auto format = std::make_shared<std::string>("table");
   auto store = add_store_option(sub);
-  sub->add_option("campaign", *campaign, "one campaign (default: every campaign in the store)");
+  auto all = std::make_shared<bool>(false);
+  auto* camp = sub->add_option("campaign", *campaign,
+                               "one campaign (default: with -w the workflow's, with --store every campaign)");
+  sub->add_flag("--all-campaigns", *all, "every campaign in the store")->excludes(camp);
   sub->add_option("--format", *format, "table, csv or json")->capture_default_str();
-  return std::function<int()>([campaign, format, store]() {
+  return std::function<int()>([campaign, all, format, store]() {
     return run_store_command([&]() {
       const auto fmt = store::parse_format(*format);
       const auto path = resolve_store_path(*store);
       std::string name = *campaign;
+      if (name.empty() && !*all && !store->workflow.empty()) name = workflow_campaign(store->workflow);
       {
         store::Reader reader(path);
         auto known = reader.sql("SELECT name FROM campaign ORDER BY name");

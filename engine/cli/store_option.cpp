@@ -63,6 +63,29 @@ std::string resolve_store_path(const StoreOption& opt) {
   return p.lexically_normal().string();
 }
 
+std::string workflow_campaign(const std::string& workflow) {
+  Diagnostic d;
+  d.file = workflow;
+  d.path = "campaign";
+  try {
+    const YAML::Node root = YAML::LoadFile(workflow);
+    const YAML::Node c = root.IsMap() ? root["campaign"] : YAML::Node();
+    if (c && c.IsScalar() && !c.Scalar().empty()) return c.Scalar();
+    d.line = c ? c.Mark().line + 1 : 1;
+    d.column = c ? c.Mark().column + 1 : 1;
+    d.message = "missing: give the campaign on the command line or a `campaign:` key in the workflow";
+  } catch (const YAML::BadFile&) {
+    d.path = "";
+    d.message = "no such workflow file";
+  } catch (const YAML::Exception& e) {
+    d.line = e.mark.line + 1;
+    d.column = e.mark.column + 1;
+    d.path = "";
+    d.message = "malformed YAML: " + e.msg;
+  }
+  throw InputError({d});
+}
+
 int run_store_command(const std::function<int()>& body) {
   try {
     return body();

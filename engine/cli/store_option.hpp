@@ -23,6 +23,10 @@ std::shared_ptr<StoreOption> add_store_option(CLI::App* sub);
 // directly), so a workflow that does not validate still names its store. Throws InputError (file:line:col).
 std::string resolve_store_path(const StoreOption& opt);
 
+// The workflow's `campaign:` key (its file, line and key in the InputError when missing or malformed). Used
+// as the default campaign of the commands that take -w, so that a workflow's results are what they show.
+std::string workflow_campaign(const std::string& workflow);
+
 // Runs `body` and turns exceptions into the documented exit codes with a one-line message on stderr:
 // QueryError / InputError / a missing or foreign store -> kBadInput, StoreBusy -> kStoreBusy.
 int run_store_command(const std::function<int()>& body);

@@ -653,9 +653,11 @@ Section fpf_emitted(SectionContext& ctx) {
   std::size_t k = 0;
   for (auto& [d, blk] : per_size)
     p.series.push_back({"D " + fmt(d) + " um", blk, "points pt 7 ps 1.2" + colour(k++)});
-  std::string fit = "fewer than 2 points: no line fitted";
+  // Two points always lie on a line (R^2 1): the paper's claim that FPF_emitted is linear in FPF_loaded needs
+  // three or more to be tested at all.
+  std::string fit = "fewer than 3 points: no line fitted (a line through 2 points tests nothing)";
   const double det = n * sxx - sx * sx;
-  if (n >= 2 && det > 1e-300) {
+  if (n >= 3 && det > 1e-300) {
     const double slope = (n * sxy - sx * sy) / det, icpt = (sy - slope * sx) / n;
     const double ss_tot = syy - sy * sy / n;
     double ss_res = 0;

@@ -79,6 +79,33 @@ TEST(CliRun, RunsThenResumesFromCacheThenPlansAChange) {
   EXPECT_NE(st.out.find("noop,14,6,8,0,0,0"), std::string::npos) << st.out;
 }
 
+// Two campaigns in one store: with -w, `status` and `query` show the workflow's campaign unless told
+// --all-campaigns (a workflow's results are what its header's commands print).
+TEST(CliRun, WorkflowOptionScopesStatusAndQueryToItsCampaign) {
+  CampaignDir d;
+  auto wa = d.file("a.yaml",
+                   "campaign: ca\nstore: s.sqlite\ntasks:\n  t:\n    stage: noop\n    sweep: {x: [1, 2]}\n");
+  auto wb = d.file(
+      "b.yaml", "campaign: cb\nstore: s.sqlite\ntasks:\n  t:\n    stage: noop\n    sweep: {x: [3, 4, 5]}\n");
+  auto wc = d.file("c.yaml", "campaign: cc\nstore: s.sqlite\ntasks:\n  t:\n    stage: noop\n");
+  ASSERT_EQ(dpiflow({"run", wa}).code, 0);
+  ASSERT_EQ(dpiflow({"run", wb}).code, 0);
+  auto a = dpiflow({"status", "-w", wa, "--format", "csv"});
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_NE(a.out.find("noop,2,"), std::string::npos) << a.out;
+  auto b = dpiflow({"status", "-w", wb, "--format", "csv"});
+  EXPECT_NE(b.out.find("noop,3,"), std::string::npos) << b.out;
+  auto all = dpiflow({"status", "-w", wa, "--all-campaigns", "--format", "csv"});
+  ASSERT_EQ(all.code, 0) << all.err;
+  EXPECT_NE(all.out.find("noop,5,"), std::string::npos) << all.out;
+  // A workflow whose campaign has not run yet: its (empty) campaign, named in the error, not the others'
+  // rows.
+  auto q = dpiflow({"query", "impact", "-w", wc});
+  EXPECT_EQ(q.code, 2) << q.out;
+  EXPECT_NE(q.err.find("cc"), std::string::npos) << q.err;
+  EXPECT_EQ(dpiflow({"query", "impact", "-w", wc, "--all-campaigns"}).code, 0);
+}
+
 TEST(CliRun, PlanExplainsWhyATaskRuns) {
   CampaignDir d;
   auto wf = d.file("wf.yaml", R"(campaign: p

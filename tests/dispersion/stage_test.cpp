@@ -40,7 +40,8 @@ UpstreamInput inhaler_task(int n, double diameter_m = 100e-6) {
     carriers.data.push_back(
         {i, diameter_m * 1e6, retained ? Json(nullptr) : Json(0.1 * i), retained ? 1 : 0, i + 2});
     for (int k = 1; k <= i + 1; ++k)
-      coll.data.push_back({i, k, 0.01 * k, "wall", nullptr, 3.0 + 2.0 * k + 0.5 * i, 10.0 + 8.0 * k});
+      coll.data.push_back(
+          {i, k, 0.01 * k, "wall", nullptr, 3.0 + 2.0 * k + 0.5 * i, 10.0 + 8.0 * ((k - 1) % 10)});
     coll.data.push_back({i, i + 2, 0.01 * (i + 2), "carrier", (i + 1) % n, 4.0, 30.0});
   }
   up.tables["inhaler_carrier"] = carriers;
@@ -132,7 +133,7 @@ TEST(DispersionStage, OutOfDomainCollisionsAreCountedAndWarned) {
   std::int64_t expected = 0;
   for (int i = 0; i < 12; ++i)
     for (int k = 1; k <= i + 1; ++k)
-      expected += (3.0 + 2.0 * k + 0.5 * i > 20 || 10.0 + 8.0 * k < 15) ? 1 : 0;
+      expected += (3.0 + 2.0 * k + 0.5 * i > 20 || 10.0 + 8.0 * ((k - 1) % 10) < 15) ? 1 : 0;
   EXPECT_EQ(out.result["n_out_of_domain"].get<std::int64_t>(), expected);
   ASSERT_FALSE(out.warnings.empty());
   EXPECT_NE(out.warnings[0].find("outside the surfaces' fitted"), std::string::npos);
@@ -185,6 +186,18 @@ TEST(DispersionStage, BadRowsNameTableRowAndColumn) {
   up = inhaler_task(3);
   up.tables["inhaler_collision"].data[1][3] = "floor";
   EXPECT_THROW(read_inhaler(up), StageError);
+  // An angle measured from the normal or in radians would be clamped into the surfaces' domain silently.
+  for (double bad : {-5.0, 120.0}) {
+    up = inhaler_task(3);
+    up.tables["inhaler_collision"].data[2][6] = bad;
+    try {
+      read_inhaler(up);
+      FAIL() << "no error for " << bad;
+    } catch (const StageError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("row 3 column impact_angle_deg: must be in [0, 90] deg"), std::string::npos) << m;
+    }
+  }
 }
 
 TEST(DiameterInterpolation, ExactBetweenAndOutside) {

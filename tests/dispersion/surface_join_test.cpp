@@ -54,7 +54,7 @@ UpstreamInput inhaler_task(int n_carriers, int impacts, double v0, double dv) {
     carriers.data.push_back({i, 100.0, 1.0, 0, impacts});
     for (int k = 1; k <= impacts; ++k)
       coll.data.push_back(
-          {i, k, 0.001 * k, "wall", v0 + dv * ((k * 7 + i * 3) % 23), 5.0 + 4.0 * ((k + i) % 23)});
+          {i, k, 0.001 * k, "wall", v0 + dv * ((k * 7 + i * 3) % 23), 5.0 + 3.8 * ((k + i) % 23)});
   }
   up.tables = {{"inhaler_carrier", carriers}, {"inhaler_collision", coll}};
   return up;
@@ -101,7 +101,7 @@ TEST(SurfaceJoin, ConstantSurfaceGivesTheClosedForm) {
 
 TEST(SurfaceJoin, DippingSurfaceNeverGivesNegativeFractions) {
   REQUIRE_SURFACE();
-  // velocities 0.5 .. 22.5 m/s and angles 5 .. 93 deg: inside and outside the 5-20 m/s, 15-90 deg domain
+  // velocities 0.5 .. 22.5 m/s and angles 5 .. 88.6 deg: inside and outside the 5-20 m/s, 15-90 deg domain
   const auto out = run_stage({inhaler_task(30, 400, 0.5, 1.0), surface_task(dipping_surface(100e-6))});
   const Rows& c = out.tables.at("dispersion_carrier");
   for (const auto& row : c.data) {
