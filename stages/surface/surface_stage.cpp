@@ -5,6 +5,8 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <optional>
+#include <set>
 #include <sstream>
 #include <tuple>
 
@@ -242,6 +244,9 @@ StageOutput run_surface(const StageInput& in, StageContext& ctx) {
   Rows res_rows{{"response", "velocity_m_s", "angle_deg", "orientation", "observed", "fitted", "residual",
                  "carrier_diameter_um"},
                 Json::array()};
+  Rows grid_rows{{"response", "velocity_m_s", "angle_deg", "raw", "used", "outside_domain", "below_threshold",
+                  "carrier_diameter_um"},
+                 Json::array()};
   std::vector<FitResult> fits;
   for (std::size_t ri = 0; ri < responses.size(); ++ri) {
     const std::string& resp = responses[ri];
@@ -372,7 +377,49 @@ StageOutput run_surface(const StageInput& in, StageContext& ctx) {
     out.warnings.push_back("consistency: the raw fits miss aerosol + rpf + dpf = 1 by up to " +
                            short_num(sum_dev) +
                            " inside the domain; evaluation projects onto the consistent set");
+  // ---- the surfaces as the dispersion stage evaluates them (SurfaceSet::eval: threshold, ramp, clamp and
+  // projection) next to the raw fits, on a grid over the measured angles and every 5 deg, from 0 to 1.1 x the
+  // fastest impact: what the report draws, so that its lines are the values Eq. 6 uses. ------------------
+  {
+    std::set<double> angles;
+    for (const auto& pt : pts) angles.insert(pt.theta_deg);
+    for (int a = 0; a <= 90; a += 5) {  // a measured angle in radians comes back as 15.000000000000002 deg
+      auto near = angles.lower_bound(a - 1e-6);
+      if (near == angles.end() || *near > a + 1e-6) angles.insert(double(a));
+    }
+    double v_top = 0;
+    for (const auto& pt : pts) v_top = std::max(v_top, pt.v);
+    v_top *= 1.1;
+    const int NV = 45;
+    const bool refuse = result["out_of_domain"] == "refuse";
+    for (double t : angles)
+      for (int a = 0; a < NV; ++a) {
+        const double v = v_top * a / (NV - 1);
+        const Fractions raw = set.eval_raw(v, t);
+        std::optional<Fractions> used;
+        try {
+          used = set.eval(v, t);
+        } catch (const StageError&) {  // out_of_domain: refuse, and (v, t) is outside: no value
+          if (!refuse) throw;
+        }
+        // as the join counts it (n_out_of_domain): below the threshold nothing is evaluated, so nothing is
+        // out
+        const bool outside = used ? used->outside_domain : true;
+        auto row = [&](const char* r, double x_raw, double x_used) {
+          grid_rows.data.push_back(
+              Json::array({r, v, t, x_raw, used ? Json(x_used) : Json(nullptr), outside ? 1 : 0,
+                           used && used->below_threshold ? 1 : 0, d_um}));
+        };
+        const Fractions u = used.value_or(Fractions{});
+        row("fpf_loaded", raw.fpf_loaded, u.fpf_loaded);
+        row("rpf_loaded", raw.rpf_loaded, u.rpf_loaded);
+        row("dpf_loaded", raw.dpf_loaded, u.dpf_loaded);
+        row("aerosol_fraction", raw.aerosol_fraction, u.aerosol_fraction);
+      }
+  }
+
   out.result = result;
+  out.tables["surface_grid_row"] = grid_rows;
   out.tables["surface_fit"] = fit_rows;
   out.tables["surface_coef_row"] = coef_rows;
   out.tables["surface_residual_row"] = res_rows;
@@ -391,7 +438,8 @@ ParamSpec param(std::string path, ParamType type, Json def, std::string doc,
 StageSpec surface_stage_spec() {
   StageSpec s;
   s.name = "surface";
-  s.version = "1";
+  // 2: the surface_grid table (the surfaces as the join evaluates them, for the report); fits unchanged.
+  s.version = "2";
   s.doc = "Response surfaces f(v, theta) of the impact results per carrier diameter (fan-in, Ceres + QR)";
   s.params = {
       param("model", ParamType::String, kDefaultModel,
@@ -475,8 +523,26 @@ StageSpec surface_stage_spec() {
         {"carrier_diameter_um", ColumnType::Real, ""}},
        "residual of every impact"},
   };
+  s.tables.push_back(
+      {"surface_grid_row",
+       {{"response", ColumnType::Text, "fpf_loaded, rpf_loaded, dpf_loaded, aerosol_fraction"},
+        {"velocity_m_s", ColumnType::Real, "grid: 45 velocities from 0 to 1.1 x the fastest impact"},
+        {"angle_deg", ColumnType::Real, "grid: the measured angles and every 5 deg from 0 to 90"},
+        {"raw", ColumnType::Real, "the fitted model as it is (may leave [0, 1], inconsistent)"},
+        {"used", ColumnType::Real,
+         "what the dispersion stage evaluates (threshold, ramp, clamp, projection); NULL where it refuses"},
+        {"outside_domain", ColumnType::Integer,
+         "1 where the join counts the point outside the domain (clamped to its edge)"},
+        {"below_threshold", ColumnType::Integer, "1 below the threshold velocity (nothing released)"},
+        {"carrier_diameter_um", ColumnType::Real, ""}},
+       "the surfaces on a grid, raw and as used by Eq. 6"});
   s.views = {
       {"surface", "surface_fit", {}, true, "one row per fitted response with its diagnostics"},
+      {"surface_grid",
+       "surface_grid_row",
+       {},
+       false,
+       "the surfaces on a grid, raw and as the join uses them"},
       {"surface_coef", "surface_coef_row", {}, false, "coefficients with standard errors"},
       {"surface_residual", "surface_residual_row", {}, false, "residual per impact point"},
   };

@@ -3,6 +3,30 @@
 #include <sstream>
 
 namespace dpiflow::store::report {
+namespace {
+
+// The caption in lines of at most `width` characters, broken after "; " or ", " (a long caption would run off
+// both edges of the plot: gnuplot centres the title and does not wrap it).
+std::string wrapped(const std::string& caption, std::size_t width = 100) {
+  std::string out, line;
+  std::size_t i = 0;
+  while (i < caption.size()) {
+    std::size_t j = caption.find_first_of(";,", i);
+    j = j == std::string::npos ? caption.size() : j + 1;
+    const std::string piece = caption.substr(i, j - i);
+    if (!line.empty() && line.size() + piece.size() > width) {
+      out += line + "\n";
+      line =
+          piece.substr(piece.find_first_not_of(' ') == std::string::npos ? 0 : piece.find_first_not_of(' '));
+    } else {
+      line += piece;
+    }
+    i = j;
+  }
+  return out + line;
+}
+
+}  // namespace
 
 Plot render(Gnuplot& gp, const PlotSpec& spec, const std::string& caption) {
   Plot p;
@@ -11,7 +35,7 @@ Plot render(Gnuplot& gp, const PlotSpec& spec, const std::string& caption) {
   std::vector<Block> blocks;
   for (const auto& s : spec.series) blocks.push_back(s.rows);
   std::ostringstream sc;
-  sc << "set title " << gp_dquote(spec.title + "\n" + caption) << "\n"
+  sc << "set title " << gp_dquote(spec.title + "\n" + wrapped(caption)) << "\n"
      << "set xlabel " << gp_quote(spec.xlabel) << "\nset ylabel " << gp_quote(spec.ylabel) << "\n"
      << "set grid\nset key outside right top\nset samples 200\n";
   if (spec.logx) sc << "set logscale x\n";

@@ -307,10 +307,34 @@ PlotSpec contour_map(const std::string& response, double d, const std::string& e
   return m;
 }
 
+// Per angle, (v, used) of the surface task `key` and `response` from the view surface_grid (empty when the
+// view or the task's rows are missing: surface tasks before stage version 2 did not write it).
+std::vector<Block> used_lines(const ViewData& g, const std::string& key, const std::string& response,
+                              const std::vector<double>& angles) {
+  if (!g.exists || !g.has({"key", "response", "velocity_m_s", "angle_deg", "used"})) return {};
+  std::vector<Block> out(angles.size());
+  bool any = false;
+  const int ck = g.col("key"), cr = g.col("response"), cv = g.col("velocity_m_s"), ca = g.col("angle_deg"),
+            cu = g.col("used");
+  for (std::size_t i = 0; i < g.rows.size(); ++i) {
+    if (g.text(i, ck) != key || g.text(i, cr) != response) continue;
+    const double y = g.num(i, cu);
+    if (!std::isfinite(y)) continue;
+    for (std::size_t a = 0; a < angles.size(); ++a)
+      if (near(g.num(i, ca), angles[a])) {
+        out[a].push_back({g.num(i, cv), y});
+        any = true;
+      }
+  }
+  if (!any) return {};
+  for (auto& b : out) std::sort(b.begin(), b.end());
+  return out;
+}
+
 Section surfaces(SectionContext& ctx) {
   Section sec =
       make_section("surfaces", "FPF, RPF and DPF against impact velocity and angle, with the fitted surfaces",
-                   {"impact", "surface", "surface_coef"});
+                   {"impact", "surface", "surface_coef", "surface_grid"});
   const ViewData& im = ctx.view("impact");
   if (mark_unusable(sec, im, {"key", "velocity_m_s", "angle_deg"})) return sec;
   const ViewData& sf = ctx.view("surface");
@@ -369,6 +393,7 @@ Section surfaces(SectionContext& ctx) {
         ++k;
       }
       std::string fit_note = "no fitted surface";
+      bool have_used = false;
       std::optional<PlotSpec> map;  // the fitted surface as a contour map, when it can be drawn
       if (have_fits) {
         std::size_t srow = sf.rows.size();
@@ -406,10 +431,18 @@ Section surfaces(SectionContext& ctx) {
             if (!std::isfinite(vhi)) vhi = vmax;
             p.setup += "fit_f(VV, TT, DD) = " + expr + "\n";
             const double dd = std::isfinite(d) ? d : sf.num(srow, sf.col("carrier_diameter_um"));
-            for (std::size_t a = 0; a < angles.size(); ++a)
+            // Solid: the surface as the join evaluates it (view surface_grid: threshold, ramp, clamp and
+            // projection), when the surface task wrote it; dashed: the raw fit over its domain.
+            const auto used = used_lines(ctx.view("surface_grid"), key, response, angles);
+            for (std::size_t a = 0; a < angles.size(); ++a) {
+              if (!used.empty() && !used[a].empty())
+                p.series.push_back({"", used[a], "lines lw 2" + colour(a)});  // title "": no key entry
               p.functions.push_back("(x < " + fmt(vlo, 17) + " || x > " + fmt(vhi, 17) +
                                     ") ? 1/0 : fit_f(x, " + fmt(angles[a], 17) + ", " + fmt(dd, 17) +
-                                    ") with lines lw 2" + colour(a) + " notitle");
+                                    ") with lines " + (used.empty() ? "lw 2" : "dt 2 lw 1") + colour(a) +
+                                    " notitle");
+            }
+            have_used = !used.empty();
             double tlo = sf.has({"theta_min_deg"}) ? sf.num(srow, sf.col("theta_min_deg")) : kNaN;
             double thi = sf.has({"theta_max_deg"}) ? sf.num(srow, sf.col("theta_max_deg")) : kNaN;
             if (!std::isfinite(tlo)) tlo = angles.front();
@@ -417,8 +450,10 @@ Section surfaces(SectionContext& ctx) {
             if (vhi > vlo && thi > tlo)  // a map needs a domain in both variables
               map = contour_map(response, d, expr, dd, {vlo, vhi}, {tlo, thi}, pts);
             fit_note = "lines: fitted surface " + sf.text(srow, sf.col("model")) +
-                       " (raw fit, before the "
-                       "consistency projection) over its velocity domain " +
+                       (have_used ? ", solid as the join evaluates it (threshold, clamp to the domain, "
+                                    "consistency projection), dashed the raw fit over its velocity domain "
+                                  : " (raw fit, before the consistency projection: this surface task wrote "
+                                    "no surface_grid) over its velocity domain ") +
                        fmt(vlo) + ".." + fmt(vhi) + " m/s";
           }
         }
@@ -431,7 +466,9 @@ Section surfaces(SectionContext& ctx) {
           render(*ctx.gnuplot, p,
                  "campaign " + ctx.campaign + "; " + std::to_string(n) + " impacts at " +
                      std::to_string(n_points) + " (v, theta) points, mean and range over replicates" +
-                     (drawn ? "; lines: fitted surface (raw fit)" : "; no fitted surface drawn")));
+                     (drawn ? (have_used ? "; solid lines: surface as used by Eq. 6, dashed: raw fit"
+                                         : "; lines: fitted surface (raw fit)")
+                            : "; no fitted surface drawn")));
       if (map)
         sec.plots.push_back(render(*ctx.gnuplot, *map,
                                    "campaign " + ctx.campaign +

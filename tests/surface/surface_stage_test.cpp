@@ -1,7 +1,9 @@
 // The `surface` stage run on hand-built fan-in inputs (impact results of one carrier diameter).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 
 #include "engine/core/stage.hpp"
@@ -145,6 +147,53 @@ TEST(SurfaceStage, ThresholdIsInterpolatedFromSampledLowVelocities) {
   auto set = surface::SurfaceSet::from_json(out.result);
   EXPECT_TRUE(set.eval(0.5 * (1 + vt), 45).below_threshold);
   EXPECT_EQ(set.eval(0.5 * (1 + vt), 45).rpf_loaded, 1.0);
+}
+
+// The surface_grid table is what the report draws: its `used` column must be exactly what the dispersion
+// stage gets from SurfaceSet::eval (consistent, zero release below the threshold), `raw` the fit as it is.
+TEST(SurfaceStage, GridHoldsTheSurfacesAsTheJoinEvaluatesThem) {
+  auto spec = surface::surface_stage_spec();
+  auto in = group();
+  for (double t : {15.0, 30.0, 45.0, 60.0, 75.0, 90.0})
+    for (int o = 0; o < 4; ++o) in.upstream.push_back(impact(1.0, t, o, 1e-4, 0, 0, 0));
+  in.params = defaults(spec);
+  auto out = spec.run(in, ctx());
+  auto set = surface::SurfaceSet::from_json(out.result);
+  const Rows& g = out.tables.at("surface_grid_row");
+  auto c = [&](const char* n) {
+    return std::size_t(std::find(g.columns.begin(), g.columns.end(), n) - g.columns.begin());
+  };
+  // 45 velocities x (0, 5, ..., 90: the measured angles are among them) x 4 responses
+  ASSERT_EQ(g.data.size(), 45u * 19u * 4u);
+  std::map<std::pair<double, double>, std::map<std::string, double>> used;
+  int below = 0, outside = 0;
+  for (const auto& r : g.data) {
+    const double v = r[c("velocity_m_s")].get<double>(), t = r[c("angle_deg")].get<double>();
+    const std::string resp = r[c("response")].get<std::string>();
+    const auto f = set.eval(v, t);
+    const auto raw = set.eval_raw(v, t);
+    const double want = resp == "fpf_loaded"   ? f.fpf_loaded
+                        : resp == "rpf_loaded" ? f.rpf_loaded
+                        : resp == "dpf_loaded" ? f.dpf_loaded
+                                               : f.aerosol_fraction;
+    const double want_raw = resp == "fpf_loaded"   ? raw.fpf_loaded
+                            : resp == "rpf_loaded" ? raw.rpf_loaded
+                            : resp == "dpf_loaded" ? raw.dpf_loaded
+                                                   : raw.aerosol_fraction;
+    EXPECT_EQ(r[c("used")].get<double>(), want) << resp << " at " << v << ", " << t;
+    EXPECT_EQ(r[c("raw")].get<double>(), want_raw) << resp << " at " << v << ", " << t;
+    EXPECT_EQ(r[c("below_threshold")].get<int>(), f.below_threshold ? 1 : 0);
+    EXPECT_EQ(r[c("outside_domain")].get<int>(), f.outside_domain ? 1 : 0) << v << ", " << t;
+    below += r[c("below_threshold")].get<int>();
+    outside += r[c("outside_domain")].get<int>();
+    used[{v, t}][resp] = want;
+  }
+  EXPECT_GT(below, 0) << "the grid starts at 0 m/s, below the interpolated threshold";
+  EXPECT_GT(outside, 0) << "angles below 15 deg and velocities above 20 m/s are outside the domain";
+  for (const auto& [vt, m] : used) {
+    EXPECT_NEAR(m.at("aerosol_fraction") + m.at("rpf_loaded") + m.at("dpf_loaded"), 1.0, 1e-12);
+    EXPECT_LE(m.at("fpf_loaded"), m.at("aerosol_fraction") + 1e-15);
+  }
 }
 
 TEST(SurfaceStage, DeriveThresholdFormulas) {
