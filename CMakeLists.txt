@@ -6,6 +6,11 @@ option(DPIFLOW_WERROR "Treat compiler warnings as errors" OFF)
 option(DPIFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DPIFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DPIFLOW_BUILD_BENCH "Build the benchmarks in bench/" ON)
+# Code for this machine's instruction set (-march=native: AVX2/AVX-512 and fused multiply-add); what it gains is
+# measured in bench/README-dem.md. The binary may not run on an older CPU (a Slurm cluster's compute nodes), and
+# its results differ from a portable build's in the last bits (fused multiply-add), which a chaotic impact turns
+# into other trajectories; the build's version string ends in ".native" and every attempt records it.
+option(DPIFLOW_NATIVE "Compile for this machine's CPU (-march=native)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -32,6 +37,9 @@ target_compile_options(dpiflow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 if(DPIFLOW_WERROR)
   target_compile_options(dpiflow_warnings INTERFACE -Werror)
 endif()
+if(DPIFLOW_NATIVE)
+  add_compile_options(-march=native)
+endif()
 if(DPIFLOW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -46,6 +54,9 @@ if(NOT DPIFLOW_GIT_DESCRIBE)
   set(DPIFLOW_GIT_DESCRIBE "unknown")
 endif()
 set(DPIFLOW_VERSION_STRING "${PROJECT_VERSION}+${DPIFLOW_GIT_DESCRIBE}")
+if(DPIFLOW_NATIVE)
+  string(APPEND DPIFLOW_VERSION_STRING ".native")
+endif()
 
 include_directories(${CMAKE_SOURCE_DIR})
 
