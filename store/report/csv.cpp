@@ -22,10 +22,14 @@ std::string csv_field(const Json& cell) {
   return out + "\"";
 }
 
-std::string to_csv(const ViewData& v) {
+std::string csv_header(const std::vector<std::string>& columns) {
   std::string out;
-  for (std::size_t c = 0; c < v.columns.size(); ++c) out += (c ? "," : "") + csv_field(Json(v.columns[c]));
-  out += "\n";
+  for (std::size_t c = 0; c < columns.size(); ++c) out += (c ? "," : "") + csv_field(Json(columns[c]));
+  return out + "\n";
+}
+
+std::string to_csv(const ViewData& v) {
+  std::string out = csv_header(v.columns);
   for (const auto& row : v.rows) {
     for (std::size_t c = 0; c < row.size(); ++c) {
       if (c) out += ",";

@@ -9,5 +9,6 @@ namespace dpiflow::store::report {
 
 std::string to_csv(const ViewData& v);
 std::string csv_field(const Json& cell);
+std::string csv_header(const std::vector<std::string>& columns);  // the first line, with its newline
 
 }  // namespace dpiflow::store::report

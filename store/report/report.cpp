@@ -6,6 +6,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -205,12 +206,26 @@ ReportResult generate_report(const ReportOptions& options) {
   SectionContext ctx;
   ctx.campaign = options.campaign;
   ctx.db = &db;
+  // Every view is streamed to its CSV; only the views the sections read are loaded, and the collision log (a
+  // paper campaign's is millions of rows) with the columns its plots need only.
+  static const std::map<std::string, std::vector<std::string>> kRead = {
+      {"impact", {}},
+      {"impact_series", {}},
+      {"fragment", {}},
+      {"surface", {}},
+      {"surface_coef", {}},
+      {"surface_grid", {}},
+      {"carrier_exit", {"key", "carrier"}},
+      {"dispersion", {}},
+      {"collision",
+       {"key", "carrier", "partner", "t_s", "impact_velocity_m_s", "impact_angle_deg", "energy_j",
+        "carrier_diameter_um", "flow_rate_l_min", "inlet_velocity_m_s"}}};
   for (const auto& name : db.views()) {
-    ViewData v = db.view(name, options.campaign);
     const fs::path csv = out / "tables" / (name + ".csv");
-    write_text(csv, to_csv(v));
-    res.tables.push_back({name, csv.string(), v.rows.size()});
-    ctx.views.emplace(name, std::move(v));
+    const std::size_t rows = db.write_view_csv(name, options.campaign, csv.string());
+    res.tables.push_back({name, csv.string(), rows});
+    auto it = kRead.find(name);
+    if (it != kRead.end()) ctx.views.emplace(name, db.view(name, options.campaign, it->second));
   }
 
   std::unique_ptr<Gnuplot> gp;

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
+#include "store/report/csv.hpp"
 #include "store/report/report_error.hpp"
 
 namespace dpiflow::store::report {
@@ -82,6 +84,20 @@ ReportDb::~ReportDb() {
 std::vector<std::vector<Json>> ReportDb::select(const std::string& sql,
                                                 const std::vector<std::string>& params,
                                                 std::vector<std::string>* columns) {
+  std::vector<std::vector<Json>> rows;
+  for_each_row(sql, params, columns, [&](sqlite3_stmt* st) {
+    std::vector<Json> row;
+    const int n = sqlite3_column_count(st);
+    row.reserve(std::size_t(n));
+    for (int c = 0; c < n; ++c) row.push_back(cell(st, c));
+    rows.push_back(std::move(row));
+  });
+  return rows;
+}
+
+void ReportDb::for_each_row(const std::string& sql, const std::vector<std::string>& params,
+                            std::vector<std::string>* columns,
+                            const std::function<void(sqlite3_stmt*)>& row) {
   sqlite3_stmt* st = nullptr;
   if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) {
     std::string msg = sqlite3_errmsg(db_);
@@ -94,14 +110,12 @@ std::vector<std::vector<Json>> ReportDb::select(const std::string& sql,
     columns->clear();
     for (int c = 0; c < sqlite3_column_count(st); ++c) columns->push_back(sqlite3_column_name(st, c));
   }
-  std::vector<std::vector<Json>> rows;
   int rc;
-  while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
-    std::vector<Json> row;
-    const int n = sqlite3_column_count(st);
-    row.reserve(std::size_t(n));
-    for (int c = 0; c < n; ++c) row.push_back(cell(st, c));
-    rows.push_back(std::move(row));
+  try {
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) row(st);
+  } catch (...) {
+    sqlite3_finalize(st);
+    throw;
   }
   if (rc != SQLITE_DONE) {
     std::string msg = sqlite3_errmsg(db_);
@@ -109,7 +123,6 @@ std::vector<std::vector<Json>> ReportDb::select(const std::string& sql,
     throw ReportError("store " + path_ + ": " + msg + " in: " + sql);
   }
   sqlite3_finalize(st);
-  return rows;
 }
 
 std::vector<std::string> ReportDb::campaigns() {
@@ -126,17 +139,64 @@ std::vector<std::string> ReportDb::views() {
   return out;
 }
 
-ViewData ReportDb::view(const std::string& name, const std::string& campaign) {
+ViewData ReportDb::view(const std::string& name, const std::string& campaign,
+                        const std::vector<std::string>& columns) {
   ViewData v;
   v.name = name;
   const auto all = views();
   if (std::find(all.begin(), all.end(), name) == all.end()) return v;
   v.exists = true;
+  std::string cols = "v.*";
+  if (!columns.empty()) {
+    std::vector<std::string> have;
+    select("SELECT v.* FROM " + quote_ident(name) + " v LIMIT 0", {}, &have);
+    cols.clear();
+    for (const auto& c : columns)
+      if (std::find(have.begin(), have.end(), c) != have.end())
+        cols += (cols.empty() ? "v." : ", v.") + quote_ident(c);
+    if (cols.empty()) cols = "v.*";
+  }
   v.rows =
-      select("SELECT v.* FROM " + quote_ident(name) +
-                 " v WHERE v.\"key\" IN (SELECT ct.\"key\" FROM campaign_task ct WHERE ct.campaign = ?1)",
+      select("SELECT " + cols + " FROM " + quote_ident(name) + " v WHERE v.\"key\" IN (SELECT ct.\"key\" " +
+                 "FROM campaign_task ct WHERE ct.campaign = ?1)",
              {campaign}, &v.columns);
   return v;
+}
+
+std::size_t ReportDb::write_view_csv(const std::string& name, const std::string& campaign,
+                                     const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  std::ofstream out(tmp, std::ios::binary);
+  if (!out) throw ReportError("cannot write " + tmp);
+  std::vector<std::string> columns;
+  std::size_t n = 0;
+  std::string line;
+  bool header = false;
+  for_each_row("SELECT v.* FROM " + quote_ident(name) +
+                   " v WHERE v.\"key\" IN (SELECT ct.\"key\" FROM campaign_task ct WHERE ct.campaign = ?1)",
+               {campaign}, &columns, [&](sqlite3_stmt* st) {
+                 if (!header) {
+                   out << csv_header(columns);
+                   header = true;
+                 }
+                 line.clear();
+                 const int nc = sqlite3_column_count(st);
+                 for (int c = 0; c < nc; ++c) {
+                   if (c) line += ',';
+                   line += csv_field(cell(st, c));
+                 }
+                 line += '\n';
+                 out << line;
+                 ++n;
+               });
+  if (!header) out << csv_header(columns);
+  out.flush();
+  if (!out) throw ReportError("cannot write " + tmp);
+  out.close();
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw ReportError("cannot write " + path + ": " + ec.message());
+  return n;
 }
 
 }  // namespace dpiflow::store::report

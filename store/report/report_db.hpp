@@ -2,6 +2,7 @@
 // public views, filtered by campaign through campaign_task, and never writes. Safe while a coordinator runs.
 #pragma once
 #include <sqlite3.h>
+#include <functional>
 
 #include <cmath>
 #include <limits>
@@ -41,10 +42,19 @@ class ReportDb {
 
   std::vector<std::string> campaigns();
   std::vector<std::string> views();  // every view in the file, sorted
-  ViewData view(const std::string& name, const std::string& campaign);
+  // The campaign's rows of a view; with `columns`, only those of them the view has (a large view such as
+  // `collision` is loaded with the few columns the plots need).
+  ViewData view(const std::string& name, const std::string& campaign,
+                const std::vector<std::string>& columns = {});
+  // The campaign's rows of a view written as CSV to `path` row by row (memory does not grow with the view:
+  // a campaign's collision log has millions of rows). Written to PATH.tmp and renamed. Returns the row count.
+  std::size_t write_view_csv(const std::string& name, const std::string& campaign, const std::string& path);
   // Generic read: rows of a SELECT with text parameters.
   std::vector<std::vector<Json>> select(const std::string& sql, const std::vector<std::string>& params,
                                         std::vector<std::string>* columns = nullptr);
+  // The same, one row at a time: `row` gets the statement positioned on it (columns set before the first).
+  void for_each_row(const std::string& sql, const std::vector<std::string>& params,
+                    std::vector<std::string>* columns, const std::function<void(sqlite3_stmt*)>& row);
 
  private:
   std::string path_;
