@@ -149,8 +149,8 @@ InhalerData read_inhaler(const UpstreamInput& up) {
       c.v_m_s = cell.number(r, c_v, "impact_velocity_m_s");
       c.theta_deg = cell.number(r, c_a, "impact_angle_deg");
       if (c.v_m_s < 0) cell.fail("impact_velocity_m_s", "negative");
-      // From the wall plane: 0 = grazing, 90 = normal. Anything else is not an impact angle (a log in radians
-      // or measured from the normal would otherwise be clamped into the surfaces' domain without a word).
+      // From the wall plane: 0 = grazing, 90 = normal. Anything else is not an impact angle in degrees (it
+      // would otherwise be clamped into the surfaces' domain without a word).
       if (c.theta_deg < 0 || c.theta_deg > 90)
         cell.fail("impact_angle_deg",
                   "must be in [0, 90] deg (from the wall plane), got " + std::to_string(c.theta_deg));

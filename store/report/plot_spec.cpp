@@ -5,13 +5,13 @@
 namespace dpiflow::store::report {
 namespace {
 
-// The caption in lines of at most `width` characters, broken after "; " or ", " (a long caption would run off
-// both edges of the plot: gnuplot centres the title and does not wrap it).
+// The caption in lines of at most `width` characters, broken after "; " (a long caption would run off both
+// edges of the plot: gnuplot centres the title and does not wrap it). A longer clause stays whole.
 std::string wrapped(const std::string& caption, std::size_t width = 100) {
   std::string out, line;
   std::size_t i = 0;
   while (i < caption.size()) {
-    std::size_t j = caption.find_first_of(";,", i);
+    std::size_t j = caption.find(';', i);
     j = j == std::string::npos ? caption.size() : j + 1;
     const std::string piece = caption.substr(i, j - i);
     if (!line.empty() && line.size() + piece.size() > width) {

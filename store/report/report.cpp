@@ -220,6 +220,8 @@ ReportResult generate_report(const ReportOptions& options) {
       {"collision",
        {"key", "carrier", "partner", "t_s", "impact_velocity_m_s", "impact_angle_deg", "energy_j",
         "carrier_diameter_um", "flow_rate_l_min", "inlet_velocity_m_s"}}};
+  // One read transaction: the CSVs and the plots see the same snapshot while a coordinator keeps writing.
+  db.select("BEGIN", {});
   for (const auto& name : db.views()) {
     const fs::path csv = out / "tables" / (name + ".csv");
     const std::size_t rows = db.write_view_csv(name, options.campaign, csv.string());
@@ -227,6 +229,7 @@ ReportResult generate_report(const ReportOptions& options) {
     auto it = kRead.find(name);
     if (it != kRead.end()) ctx.views.emplace(name, db.view(name, options.campaign, it->second));
   }
+  db.select("COMMIT", {});
 
   std::unique_ptr<Gnuplot> gp;
   if (options.plots) {

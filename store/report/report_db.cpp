@@ -172,27 +172,34 @@ std::size_t ReportDb::write_view_csv(const std::string& name, const std::string&
   std::size_t n = 0;
   std::string line;
   bool header = false;
-  for_each_row("SELECT v.* FROM " + quote_ident(name) +
-                   " v WHERE v.\"key\" IN (SELECT ct.\"key\" FROM campaign_task ct WHERE ct.campaign = ?1)",
-               {campaign}, &columns, [&](sqlite3_stmt* st) {
-                 if (!header) {
-                   out << csv_header(columns);
-                   header = true;
-                 }
-                 line.clear();
-                 const int nc = sqlite3_column_count(st);
-                 for (int c = 0; c < nc; ++c) {
-                   if (c) line += ',';
-                   line += csv_field(cell(st, c));
-                 }
-                 line += '\n';
-                 out << line;
-                 ++n;
-               });
-  if (!header) out << csv_header(columns);
-  out.flush();
-  if (!out) throw ReportError("cannot write " + tmp);
-  out.close();
+  try {
+    for_each_row("SELECT v.* FROM " + quote_ident(name) +
+                     " v WHERE v.\"key\" IN (SELECT ct.\"key\" FROM campaign_task ct WHERE ct.campaign = ?1)",
+                 {campaign}, &columns, [&](sqlite3_stmt* st) {
+                   if (!header) {
+                     out << csv_header(columns);
+                     header = true;
+                   }
+                   line.clear();
+                   const int nc = sqlite3_column_count(st);
+                   for (int c = 0; c < nc; ++c) {
+                     if (c) line += ',';
+                     line += csv_field(cell(st, c));
+                   }
+                   line += '\n';
+                   out << line;
+                   if (++n % 65536 == 0 && !out) throw ReportError("cannot write " + tmp);
+                 });
+    if (!header) out << csv_header(columns);
+    out.flush();
+    if (!out) throw ReportError("cannot write " + tmp);
+    out.close();
+  } catch (...) {
+    out.close();
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);  // no half-written table left behind
+    throw;
+  }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw ReportError("cannot write " + path + ": " + ec.message());

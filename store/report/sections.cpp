@@ -424,7 +424,15 @@ Section surfaces(SectionContext& ctx) {
           std::string why;
           const std::string expr = model_to_gnuplot(sf.text(srow, sf.col("model")), coef, vars, &why);
           if (expr.empty()) {
-            fit_note = "fitted surface not drawn: " + why;
+            // The raw model cannot be written for gnuplot, but the grid of the join's values needs no model.
+            const auto used = used_lines(ctx.view("surface_grid"), key, response, angles);
+            for (std::size_t a = 0; a < used.size(); ++a)
+              if (!used[a].empty()) p.series.push_back({"", used[a], "lines lw 2" + colour(a)});
+            have_used = !used.empty();
+            fit_note =
+                have_used
+                    ? "lines: the surface as the join evaluates it (the raw fit is not drawn: " + why + ")"
+                    : "fitted surface not drawn: " + why;
           } else {
             double vlo = sf.num(srow, sf.col("v_min_m_s")), vhi = sf.num(srow, sf.col("v_max_m_s"));
             if (!std::isfinite(vlo)) vlo = 0;

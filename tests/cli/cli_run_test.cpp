@@ -102,7 +102,9 @@ TEST(CliRun, WorkflowOptionScopesStatusAndQueryToItsCampaign) {
   // rows.
   auto q = dpiflow({"query", "impact", "-w", wc});
   EXPECT_EQ(q.code, 2) << q.out;
-  EXPECT_NE(q.err.find("cc"), std::string::npos) << q.err;
+  EXPECT_NE(q.err.find("'cc'"), std::string::npos) << q.err;
+  EXPECT_EQ(dpiflow({"export", "impact", "-w", wc}).code, 2) << "export -w takes the workflow's campaign too";
+  EXPECT_NE(dpiflow({"query", "impact", "-w", wc, "--all-campaigns", "--campaign", "ca"}).code, 0);
   EXPECT_EQ(dpiflow({"query", "impact", "-w", wc, "--all-campaigns"}).code, 0);
 }
 

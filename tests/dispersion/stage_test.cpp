@@ -186,7 +186,7 @@ TEST(DispersionStage, BadRowsNameTableRowAndColumn) {
   up = inhaler_task(3);
   up.tables["inhaler_collision"].data[1][3] = "floor";
   EXPECT_THROW(read_inhaler(up), StageError);
-  // An angle measured from the normal or in radians would be clamped into the surfaces' domain silently.
+  // A negative angle or one above 90 deg would be clamped into the surfaces' domain silently.
   for (double bad : {-5.0, 120.0}) {
     up = inhaler_task(3);
     up.tables["inhaler_collision"].data[2][6] = bad;
