@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "engine/core/registry.hpp"
+#include "read_csv.hpp"
 #include "stages/dispersion/dispersion_run.hpp"
 #include "stages/dispersion/register.hpp"
 #include "stages/registry.hpp"
@@ -40,39 +41,7 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-// RFC 4180 reader: rows of fields (quoted fields may hold commas, quotes and line breaks).
-std::vector<std::vector<std::string>> read_csv(const std::string& text) {
-  std::vector<std::vector<std::string>> rows;
-  std::vector<std::string> row;
-  std::string field;
-  bool quoted = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
-        field += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        field += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      row.push_back(field);
-      field.clear();
-    } else if (c == '\n') {
-      row.push_back(field);
-      field.clear();
-      rows.push_back(row);
-      row.clear();
-    } else {
-      field += c;
-    }
-  }
-  return rows;
-}
+using testing::read_csv;
 
 std::string key_of(char campaign, int n) {
   char buf[80];

@@ -17,60 +17,35 @@
 #include <vector>
 
 #include "../cli/cli_util.hpp"
+#include "read_csv.hpp"
 
 namespace dpiflow::testing {
 namespace {
 
 namespace fs = std::filesystem;
 
-// RFC 4180 rows; each numeric field rewritten with 12 significant digits so that two writers that print a
-// double with different digit counts compare equal, and any other difference shows.
+// Rows of a CSV as one string each, every field that reads as a finite number rewritten with 12 significant
+// digits, so that two writers that print a double with different digit counts compare equal and any other
+// difference shows.
 std::vector<std::string> normalised_rows(const std::string& text) {
-  std::vector<std::string> rows;
-  std::string row, field;
-  bool quoted = false, was_quoted = false;
-  auto end_field = [&]() {
-    char* end = nullptr;
-    const double x = std::strtod(field.c_str(), &end);
-    if (!was_quoted && !field.empty() && end && *end == '\0' && std::isfinite(x)) {
-      char buf[40];
-      std::snprintf(buf, sizeof buf, "%.12g", x);
-      row += buf;
-    } else {
-      row += "\"" + field + "\"";
-    }
-    row += '|';
-    field.clear();
-    was_quoted = false;
-  };
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
-        field += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
+  std::vector<std::string> out;
+  for (const auto& fields : read_csv(text)) {
+    std::string row;
+    for (const auto& f : fields) {
+      char* end = nullptr;
+      const double x = std::strtod(f.c_str(), &end);
+      if (!f.empty() && end && *end == '\0' && std::isfinite(x)) {
+        char buf[40];
+        std::snprintf(buf, sizeof buf, "%.12g", x);
+        row += buf;
       } else {
-        field += c;
+        row += "\"" + f + "\"";
       }
-    } else if (c == '"') {
-      quoted = was_quoted = true;
-    } else if (c == ',') {
-      end_field();
-    } else if (c == '\n') {
-      end_field();
-      rows.push_back(row);
-      row.clear();
-    } else if (c != '\r') {
-      field += c;
+      row += '|';
     }
+    out.push_back(row);
   }
-  if (!row.empty() || !field.empty()) {
-    end_field();
-    rows.push_back(row);
-  }
-  return rows;
+  return out;
 }
 
 TEST(QuickstartReport, TablesMatchTheStoreAndThePageCarriesTheFpfTable) {
