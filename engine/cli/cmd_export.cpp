@@ -38,9 +38,7 @@ CommandRegistrar reg("export", 53, [](CLI::App& app, AppContext&) {
       q.view = o->view;
       q.where = o->where;
       q.order = o->order;
-      q.campaign = o->campaign;
-      if (q.campaign.empty() && !o->all_campaigns && !store->workflow.empty())
-        q.campaign = workflow_campaign(store->workflow);
+      q.campaign = scoped_campaign(*store, o->campaign, o->all_campaigns);
       auto t = reader.query(q);
       if (o->out.empty()) {
         store::write_table(t, fmt, std::cout);

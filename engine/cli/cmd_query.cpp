@@ -54,9 +54,7 @@ CommandRegistrar reg("query", 50, [](CLI::App& app, AppContext&) {
       q.columns = o->columns;
       q.order = o->order;
       if (o->limit >= 0) q.limit = o->limit;
-      q.campaign = o->campaign;
-      if (q.campaign.empty() && !o->all_campaigns && !store->workflow.empty())
-        q.campaign = workflow_campaign(store->workflow);
+      q.campaign = scoped_campaign(*store, o->campaign, o->all_campaigns);
       store::write_table(reader.query(q), fmt, std::cout);
       return int(kOk);
     });

@@ -27,8 +27,7 @@ CommandRegistrar reg("status", 40, [](CLI::App& app, AppContext&) {
     return run_store_command([&]() {
       const auto fmt = store::parse_format(*format);
       const auto path = resolve_store_path(*store);
-      std::string name = *campaign;
-      if (name.empty() && !*all && !store->workflow.empty()) name = workflow_campaign(store->workflow);
+      const std::string name = scoped_campaign(*store, *campaign, *all);
       {
         store::Reader reader(path);
         auto known = reader.sql("SELECT name FROM campaign ORDER BY name");

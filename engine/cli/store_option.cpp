@@ -86,6 +86,11 @@ std::string workflow_campaign(const std::string& workflow) {
   throw InputError({d});
 }
 
+std::string scoped_campaign(const StoreOption& opt, const std::string& given, bool all_campaigns) {
+  if (!given.empty() || all_campaigns || opt.workflow.empty()) return given;
+  return workflow_campaign(opt.workflow);
+}
+
 int run_store_command(const std::function<int()>& body) {
   try {
     return body();

@@ -27,6 +27,10 @@ std::string resolve_store_path(const StoreOption& opt);
 // as the default campaign of the commands that take -w, so that a workflow's results are what they show.
 std::string workflow_campaign(const std::string& workflow);
 
+// The campaign a store-reading command shows: `given` if set; else, unless `all_campaigns`, the workflow's
+// with -w; else "" (every campaign).
+std::string scoped_campaign(const StoreOption& opt, const std::string& given, bool all_campaigns);
+
 // Runs `body` and turns exceptions into the documented exit codes with a one-line message on stderr:
 // QueryError / InputError / a missing or foreign store -> kBadInput, StoreBusy -> kStoreBusy.
 int run_store_command(const std::function<int()>& body);

@@ -28,16 +28,4 @@ std::string csv_header(const std::vector<std::string>& columns) {
   return out + "\n";
 }
 
-std::string to_csv(const ViewData& v) {
-  std::string out = csv_header(v.columns);
-  for (const auto& row : v.rows) {
-    for (std::size_t c = 0; c < row.size(); ++c) {
-      if (c) out += ",";
-      out += csv_field(row[c]);
-    }
-    out += "\n";
-  }
-  return out;
-}
-
 }  // namespace dpiflow::store::report

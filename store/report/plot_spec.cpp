@@ -16,8 +16,8 @@ std::string wrapped(const std::string& caption, std::size_t width = 100) {
     const std::string piece = caption.substr(i, j - i);
     if (!line.empty() && line.size() + piece.size() > width) {
       out += line + "\n";
-      line =
-          piece.substr(piece.find_first_not_of(' ') == std::string::npos ? 0 : piece.find_first_not_of(' '));
+      const std::size_t first = piece.find_first_not_of(' ');
+      line = piece.substr(first == std::string::npos ? 0 : first);
     } else {
       line += piece;
     }

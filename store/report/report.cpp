@@ -12,7 +12,6 @@
 
 #include "engine/core/registry.hpp"
 #include "engine/core/version.hpp"
-#include "store/report/csv.hpp"
 #include "store/report/gnuplot.hpp"
 #include "store/report/report_db.hpp"
 #include "store/report/sections.hpp"

@@ -20,6 +20,12 @@ std::string quote_ident(const std::string& s) {
   return out + "\"";
 }
 
+// The rows of view `name` whose task is in the campaign bound as ?1, columns `cols` (of alias v).
+std::string campaign_rows_sql(const std::string& name, const std::string& cols) {
+  return "SELECT " + cols + " FROM " + quote_ident(name) +
+         " v WHERE v.\"key\" IN (SELECT ct.\"key\" FROM campaign_task ct WHERE ct.campaign = ?1)";
+}
+
 Json cell(sqlite3_stmt* st, int c) {
   switch (sqlite3_column_type(st, c)) {
     case SQLITE_INTEGER:
@@ -156,10 +162,7 @@ ViewData ReportDb::view(const std::string& name, const std::string& campaign,
         cols += (cols.empty() ? "v." : ", v.") + quote_ident(c);
     if (cols.empty()) cols = "v.*";
   }
-  v.rows =
-      select("SELECT " + cols + " FROM " + quote_ident(name) + " v WHERE v.\"key\" IN (SELECT ct.\"key\" " +
-                 "FROM campaign_task ct WHERE ct.campaign = ?1)",
-             {campaign}, &v.columns);
+  v.rows = select(campaign_rows_sql(name, cols), {campaign}, &v.columns);
   return v;
 }
 
@@ -173,23 +176,21 @@ std::size_t ReportDb::write_view_csv(const std::string& name, const std::string&
   std::string line;
   bool header = false;
   try {
-    for_each_row("SELECT v.* FROM " + quote_ident(name) +
-                     " v WHERE v.\"key\" IN (SELECT ct.\"key\" FROM campaign_task ct WHERE ct.campaign = ?1)",
-                 {campaign}, &columns, [&](sqlite3_stmt* st) {
-                   if (!header) {
-                     out << csv_header(columns);
-                     header = true;
-                   }
-                   line.clear();
-                   const int nc = sqlite3_column_count(st);
-                   for (int c = 0; c < nc; ++c) {
-                     if (c) line += ',';
-                     line += csv_field(cell(st, c));
-                   }
-                   line += '\n';
-                   out << line;
-                   if (++n % 65536 == 0 && !out) throw ReportError("cannot write " + tmp);
-                 });
+    for_each_row(campaign_rows_sql(name, "v.*"), {campaign}, &columns, [&](sqlite3_stmt* st) {
+      if (!header) {
+        out << csv_header(columns);
+        header = true;
+      }
+      line.clear();
+      const int nc = sqlite3_column_count(st);
+      for (int c = 0; c < nc; ++c) {
+        if (c) line += ',';
+        line += csv_field(cell(st, c));
+      }
+      line += '\n';
+      out << line;
+      if (++n % 65536 == 0 && !out) throw ReportError("cannot write " + tmp);
+    });
     if (!header) out << csv_header(columns);
     out.flush();
     if (!out) throw ReportError("cannot write " + tmp);
