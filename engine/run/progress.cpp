@@ -29,13 +29,43 @@ Progress::Progress(ProgressMode mode, std::size_t jobs, double log_interval_s)
   last_ = std::chrono::steady_clock::now();
 }
 
+namespace {
+double median(std::vector<double>& v) {
+  auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+}  // namespace
+
+void Progress::settled(const std::string& stage) {
+  auto& s = stages_[stage];
+  if (s.left > 0) --s.left;
+}
+
+void Progress::task_wall(const std::string& stage, double s) {
+  walls_.push_back(s);
+  stages_[stage].walls.push_back(s);
+}
+
 std::string Progress::eta(const ProgressCounts& c) {
-  if (walls_.empty()) return "";
-  const std::size_t left = c.total - std::min(c.total, c.done + c.cached + c.failed + c.skipped);
-  if (left == 0) return "";
-  auto mid = walls_.begin() + std::ptrdiff_t(walls_.size() / 2);
-  std::nth_element(walls_.begin(), mid, walls_.end());
-  return "ETA " + format_duration(*mid * double(left) / double(jobs_));
+  bool per_stage = false;
+  for (const auto& [name, s] : stages_) per_stage |= s.left > 0;
+  if (!per_stage) {
+    if (walls_.empty()) return "";
+    const std::size_t left = c.total - std::min(c.total, c.done + c.cached + c.failed + c.skipped);
+    if (left == 0) return "";
+    return "ETA " + format_duration(median(walls_) * double(left) / double(jobs_));
+  }
+  double all = -1;
+  if (!walls_.empty()) all = median(walls_);
+  double total_s = 0;
+  for (auto& [name, s] : stages_) {
+    if (s.left == 0) continue;
+    const double each = !s.walls.empty() ? median(s.walls) : s.prior >= 0 ? s.prior : all;
+    if (each < 0) return "";  // a stage with work left and nothing to estimate it by
+    total_s += each * double(s.left);
+  }
+  return "ETA " + format_duration(total_s / double(jobs_));
 }
 
 std::string Progress::line(const ProgressCounts& c, const std::string& eta) {

@@ -3,6 +3,7 @@
 #pragma once
 #include <chrono>
 #include <cstddef>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -19,9 +20,16 @@ class Progress {
   Progress(ProgressMode mode, std::size_t jobs, double log_interval_s = 5.0);
   // Called often; draws at most every 0.1 s (live) or log_interval_s (log).
   void update(const ProgressCounts& c, bool force = false);
-  void task_wall(double s) { walls_.push_back(s); }
+  // The ETA counts, per stage, the tasks still to run (expect when a task will run, settled when it is done,
+  // failed or skipped) times that stage's median wall time: of this run's finished tasks of the stage if any,
+  // else `prior` (the store's earlier attempts of the stage), else of every task finished in this run.
+  // Without any expect() call it is the median over every finished task times what is left (ProgressCounts).
+  void prior(const std::string& stage, double median_wall_s) { stages_[stage].prior = median_wall_s; }
+  void expect(const std::string& stage) { ++stages_[stage].left; }
+  void settled(const std::string& stage);
+  void task_wall(const std::string& stage, double s);
   void finish(const ProgressCounts& c);  // final redraw, then a newline on a terminal
-  // "ETA 1m20s" from the median wall time of finished tasks; "" if unknown.
+  // "ETA 1m20s", or "" if unknown (nothing finished in this run and no prior) or nothing is left.
   std::string eta(const ProgressCounts& c);
   static std::string line(const ProgressCounts& c, const std::string& eta);
 
@@ -29,7 +37,13 @@ class Progress {
   ProgressMode mode_;
   std::size_t jobs_;
   double interval_;
-  std::vector<double> walls_;
+  struct Stage {
+    std::size_t left = 0;
+    double prior = -1;  // < 0: none
+    std::vector<double> walls;
+  };
+  std::vector<double> walls_;  // every finished task of this run
+  std::map<std::string, Stage> stages_;
   std::chrono::steady_clock::time_point last_;
   bool drawn_ = false;
 };

@@ -29,6 +29,8 @@ class RunStore {
   virtual void ingest(std::vector<store::FinishedTask>& batch) = 0;
   virtual std::vector<store::LostAttempt> close_lost_attempts() = 0;
   virtual std::optional<store::StoredResult> load(const std::string& key) = 0;
+  // Median wall seconds of the stage's ok attempts (the progress line's ETA); nullopt if unknown.
+  virtual std::optional<double> median_wall_s(const std::string& /*stage*/) { return std::nullopt; }
 };
 
 }  // namespace dpiflow::run

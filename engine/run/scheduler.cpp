@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 #include <queue>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <unordered_map>
@@ -265,6 +266,8 @@ RunSummary Scheduler::run() {
   using ReadyQueue = std::priority_queue<Ranked, std::vector<Ranked>, std::greater<>>;
   std::vector<ReadyQueue> ready(execs.size());
   std::size_t n_running = 0, n_done = 0, n_cached = 0, n_failed = 0, n_skipped = 0;
+  Progress progress(opt_.progress, opt_.jobs);
+  auto settled = [&](std::uint32_t i) { progress.settled(wf_.tasks[i].stage); };
   std::vector<std::uint32_t> failed_now;  // tasks to fail/skip, processed by propagate()
 
   auto tolerance = [&](std::size_t i) -> std::int32_t {
@@ -276,6 +279,7 @@ RunSummary Scheduler::run() {
     if (state[i].exec == kNoExec) {
       state[i].st = St::Failed;
       ++n_failed;
+      settled(i);
       ++summary.names[task_name[i]].failed;
       summary.failures.push_back(
           {wf_.tasks[i].name, wf_.tasks[i].key,
@@ -300,6 +304,7 @@ RunSummary Scheduler::run() {
         if (prereq_failed || state[d].failed_up > tolerance(d)) {
           state[d].st = St::Skipped;
           ++n_skipped;
+          settled(d);
           ++summary.names[task_name[d]].skipped;
           failed_now.push_back(d);
         } else if (--state[d].waiting == 0) {
@@ -315,6 +320,7 @@ RunSummary Scheduler::run() {
     }
   };
 
+  std::set<std::string> to_run_stages;
   for (std::size_t i = 0; i < n; ++i) {
     auto& nm = summary.names[task_name[i]];
     ++nm.total;
@@ -324,6 +330,8 @@ RunSummary Scheduler::run() {
       ++nm.cached;
       continue;
     }
+    progress.expect(wf_.tasks[i].stage);
+    to_run_stages.insert(wf_.tasks[i].stage);
     std::int32_t waiting = 0;
     bool missing_upstream = false;
     for (auto j : up_idx[i]) {
@@ -340,16 +348,18 @@ RunSummary Scheduler::run() {
     if (state[i].failed_up > tolerance(i)) {
       state[i].st = St::Skipped;
       ++n_skipped;
+      settled(std::uint32_t(i));
       ++nm.skipped;
       failed_now.push_back(std::uint32_t(i));
     } else if (waiting == 0) {
       make_ready(std::uint32_t(i));
     }
   }
+  for (const auto& st : to_run_stages)  // the ETA's estimate for a stage until this run finishes one of it
+    if (auto m = store_.median_wall_s(st)) progress.prior(st, *m);
   propagate();
 
   // ---- 4. run ---------------------------------------------------------------------------------------------
-  Progress progress(opt_.progress, opt_.jobs);
   auto counts = [&]() {
     ProgressCounts c;
     c.total = n;
@@ -381,6 +391,7 @@ RunSummary Scheduler::run() {
   auto fail_for_good = [&](std::uint32_t i, const std::string& error) {
     state[i].st = St::Failed;
     ++n_failed;
+    settled(i);
     ++summary.names[task_name[i]].failed;
     summary.failures.push_back({wf_.tasks[i].name, wf_.tasks[i].key, error});
     spdlog::warn("task {} {} failed: {}", wf_.tasks[i].name, wf_.tasks[i].key.substr(0, 12),
@@ -413,6 +424,7 @@ RunSummary Scheduler::run() {
       if (ok[b]) {
         state[i].st = St::Done;
         ++n_done;
+        settled(i);
         ++summary.names[task_name[i]].done;
         release(i);
       } else {
@@ -521,7 +533,7 @@ RunSummary Scheduler::run() {
       ft.info.warnings = ev.warnings;
       ft.output = std::move(*ev.output);
       ft.artefact_src = dir_has_files(ev.artefact_dir) ? ev.artefact_dir : "";
-      progress.task_wall(ev.wall_s);
+      progress.task_wall(t.stage, ev.wall_s);
       if (batch.empty()) batch_first = Clock::now();
       state[i].st = St::Ingesting;
       batch.push_back(std::move(ft));

@@ -25,6 +25,7 @@ class SqliteRunStore : public RunStore {
   void ingest(std::vector<store::FinishedTask>& batch) override { s_.ingest(batch); }
   std::vector<store::LostAttempt> close_lost_attempts() override { return s_.close_lost_attempts(); }
   std::optional<store::StoredResult> load(const std::string& key) override { return s_.load(key); }
+  std::optional<double> median_wall_s(const std::string& stage) override { return s_.median_wall_s(stage); }
 
  private:
   store::Store& s_;

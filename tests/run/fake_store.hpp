@@ -58,6 +58,10 @@ class FakeStore : public run::RunStore {
       }
     return out;
   }
+  std::optional<double> median_wall_s(const std::string& stage) override {
+    median_queries.push_back(stage);
+    return std::nullopt;
+  }
   std::optional<store::StoredResult> load(const std::string& key) override {
     auto it = results.find(key);
     if (it == results.end()) return std::nullopt;
@@ -87,6 +91,7 @@ class FakeStore : public run::RunStore {
   std::map<std::string, store::StoredResult> results;
   std::vector<Attempt> attempts;
   std::string refuse_key;
+  std::vector<std::string> median_queries;  // stages whose median wall time the scheduler asked for
   int done_queries = 0, ingest_calls = 0;
   std::size_t max_batch = 0;
 };

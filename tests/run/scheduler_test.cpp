@@ -63,6 +63,8 @@ TEST(Scheduler, RunsADagAndThenFindsEverythingCached) {
   EXPECT_EQ(again.total.cached, 5u);
   EXPECT_EQ(again.total.done, 0u);
   EXPECT_EQ(h.store.attempts.size(), 5u) << "a cached task must not run again";
+  EXPECT_EQ(h.store.median_queries, std::vector<std::string>{"noop"})
+      << "the ETA's per-stage prior is read once per stage with work to run, and not for a cached run";
 }
 
 TEST(Scheduler, FailureSkipsDependentsAndIndependentWorkGoesOn) {
