@@ -11,7 +11,7 @@ set -euo pipefail
 export LC_ALL=C
 B=${1:-./build/engine/cli/dpiflow}
 WF=${2:-workflows/paper.yaml}
-sql() { "$B" -q sql -w "$WF" --format csv "$1" | tail -n +2 | sed 's/^"\(.*\)"$/\1/'; }
+sql() { "$B" -q sql -w "$WF" --format csv "$1" | tail -n +2 | tr -d '\r' | sed -e 's/^"\(.*\)"$/\1/' -e 's/""/"/g'; }
 # the campaign's keys (the store may hold other campaigns' tasks)
 IN_CAMPAIGN="key IN (SELECT ct.key FROM campaign_task ct JOIN campaign c ON c.name = ct.campaign
   WHERE c.workflow_file LIKE '%' || 'paper.yaml')"
@@ -66,6 +66,18 @@ sql "SELECT printf('| %g um | %g L/min (%g m/s) | %.3f (%.3f-%.3f) | %.3f (%.3f-
   fpf_emitted, fpf_emitted_lo, fpf_emitted_hi, device_deposition, on_carriers_exit, on_carriers_retained,
   1.0 * n_collisions / n_carriers, 100.0 * n_out_of_domain / max(n_collisions, 1)) AS row FROM dispersion
   WHERE $IN_CAMPAIGN ORDER BY carrier_diameter_um, flow_rate_l_min"
+echo
+
+echo "Least-squares line FPF_emitted = a + b FPF_loaded through the dispersion rows (all sizes, then per size):"
+echo
+sql "WITH d AS (SELECT 'all' g, -1 k, fpf_loaded x, fpf_emitted y FROM dispersion WHERE $IN_CAMPAIGN UNION ALL
+  SELECT printf('%g um', carrier_diameter_um), carrier_diameter_um, fpf_loaded, fpf_emitted FROM dispersion WHERE $IN_CAMPAIGN),
+  m AS (SELECT g, min(k) k, count(*) n, avg(x) mx, avg(y) my FROM d GROUP BY g),
+  s AS (SELECT d.g, m.k, n, mx, my, sum((x - mx) * (y - my)) sxy, sum((x - mx) * (x - mx)) sxx,
+  sum((y - my) * (y - my)) syy FROM d JOIN m USING (g) GROUP BY d.g)
+  SELECT CASE WHEN n >= 3 AND sxx > 0 THEN printf('- %s: n = %d, b = %.3f, a = %.3f, R^2 = %.3f', g, n, sxy / sxx,
+  my - sxy / sxx * mx, sxy * sxy / (sxx * syy)) ELSE printf('- %s: n = %d, no line', g, n) END AS row FROM s
+  ORDER BY k"
 echo
 
 echo "### Stage II per carrier size and flow rate"
