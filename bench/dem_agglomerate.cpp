@@ -13,6 +13,7 @@
 //            build/bench/dem_agglomerate bench/data/agglomerate-2151.data 600 2e-6 10000
 // (the warm-up runs uninstrumented: instrumentation starts with the timed loop).
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
@@ -30,6 +31,20 @@
 #endif
 
 using namespace dpiflow::dem;
+
+// FNV-1a over the bytes of every position, velocity and spin: equal checksums = bit-identical end states, so
+// an optimisation that must not change results can be checked with one run of each build.
+std::uint64_t state_checksum(const dpiflow::dem::Particles& p) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const std::vector<dpiflow::dem::Vec3>& a) {
+    const auto* b = reinterpret_cast<const unsigned char*>(a.data());
+    for (std::size_t k = 0; k < a.size() * sizeof(dpiflow::dem::Vec3); ++k) h = (h ^ b[k]) * 1099511628211ull;
+  };
+  mix(p.x);
+  mix(p.v);
+  mix(p.w);
+  return h;
+}
 
 int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : std::string("bench/data/agglomerate-2151.data");
@@ -87,6 +102,7 @@ int main(int argc, char** argv) {
             << "particle-wall\nloop wall seconds " << sec << ", CPU seconds " << cpu
             << "\nparticle-steps/s (wall) " << s.particles.size() * steps / sec << "\nparticle-steps/s (CPU) "
             << s.particles.size() * steps / cpu << "\nneighbour rebuilds " << s.stats().rebuilds
-            << "\ndrugs away from the carrier " << free_drugs << ", centres below the wall " << below << "\n";
+            << "\ndrugs away from the carrier " << free_drugs << ", centres below the wall " << below
+            << "\nstate checksum " << std::hex << state_checksum(s.particles) << std::dec << "\n";
   return 0;
 }

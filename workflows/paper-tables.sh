@@ -86,7 +86,8 @@ echo "| carrier | flow rate | carriers | wall impacts / carrier | carrier-carrie
 echo "|---|---|---|---|---|---|---|"
 sql "SELECT printf('| %g um | %g L/min | %d | %.1f | %.1f | %d | %s |', carrier_diameter_um, flow_rate_l_min,
   count(*), avg(n_wall_impacts), avg(n_carrier_impacts), sum(retained),
-  coalesce(printf('%.2f s', avg(CASE WHEN retained = 0 THEN exit_time_s END)), '-')) AS row FROM carrier_exit
+  CASE WHEN sum(retained = 0) > 0 THEN printf('%.2f s', avg(CASE WHEN retained = 0 THEN exit_time_s END))
+  ELSE '-' END) AS row FROM carrier_exit
   WHERE $IN_CAMPAIGN GROUP BY carrier_diameter_um, flow_rate_l_min ORDER BY carrier_diameter_um, flow_rate_l_min"
 echo
 

@@ -11,10 +11,15 @@
 
 namespace dpiflow::dem {
 
-// Square root for the force loop, where every argument is >= 0 or NaN already: the same value as std::sqrt,
-// without the errno check and library-call branch that -fmath-errno puts around each std::sqrt.
+// Square root for the force loop, where every argument is >= 0 or NaN already: the same value as std::sqrt
+// (IEEE sqrt is correctly rounded), without the errno check and library-call branch that -fmath-errno puts
+// around each std::sqrt. On x86-64 one in-place sqrtsd: the intrinsic form (_mm_sqrt_sd on a zeroed vector)
+// costs two extra moves per root, which GCC does not remove.
 inline double root(double x) {
-#if defined(__SSE2__)
+#if defined(__x86_64__) && defined(__GNUC__)
+  asm("sqrtsd %0, %0" : "+x"(x));
+  return x;
+#elif defined(__SSE2__)
   return _mm_cvtsd_f64(_mm_sqrt_sd(_mm_setzero_pd(), _mm_set_sd(x)));
 #else
   return std::sqrt(x);
