@@ -31,22 +31,42 @@ void make_attempt_dirs(const SpoolPaths& p) {
   fs::create_directories(p.artefact_dir);
 }
 
+// Typed rows are most of a document's size (a stage II run logs millions of collision rows), so the
+// functions that take a document or rows by rvalue move the rows instead of copying them: one copy of the
+// rows in memory instead of two or three (docs/running.md, "Limits").
 static Json rows_to_json(const std::map<std::string, Rows>& tables) {
   Json t = Json::object();
   for (const auto& [name, rows] : tables) t[name] = Json{{"columns", rows.columns}, {"data", rows.data}};
   return t;
 }
 
-static std::map<std::string, Rows> rows_from_json(const Json& t) {
+static Json rows_to_json(std::map<std::string, Rows>&& tables) {
+  Json t = Json::object();
+  for (auto& [name, rows] : tables) {
+    Json& e = t[name];
+    e["columns"] = std::move(rows.columns);
+    e["data"] = std::move(rows.data);
+  }
+  tables.clear();
+  return t;
+}
+
+static std::map<std::string, Rows> rows_from_json(Json&& t) {
   std::map<std::string, Rows> out;
   if (!t.is_object()) return out;
-  for (const auto& [name, v] : t.items()) {
+  for (auto& [name, v] : t.items()) {
     Rows r;
     r.columns = v.at("columns").get<std::vector<std::string>>();
-    r.data = v.at("data");
+    r.data = std::move(v.at("data"));
     out.emplace(name, std::move(r));
   }
   return out;
+}
+
+// The member `k` of an object, moved out, or `fallback` if absent.
+static Json take(Json& doc, const char* k, Json fallback) {
+  auto it = doc.find(k);
+  return it == doc.end() ? std::move(fallback) : std::move(*it);
 }
 
 Json input_to_json(const StageInput& in, const std::string& name, const Json& labels) {
@@ -70,38 +90,73 @@ Json input_to_json(const StageInput& in, const std::string& name, const Json& la
               {"artefact_dir", in.artefact_dir}};
 }
 
-StageInput input_from_json(const Json& doc) {
+Json input_to_json(StageInput&& in, const std::string& name, const Json& labels) {
+  Json up = Json::array();
+  for (auto& u : in.upstream) {
+    Json e = Json::object();
+    e["name"] = u.name;
+    e["stage"] = u.stage;
+    e["key"] = u.key;
+    e["params"] = std::move(u.params);
+    e["labels"] = std::move(u.labels);
+    e["result"] = std::move(u.result);
+    e["tables"] = rows_to_json(std::move(u.tables));
+    e["artefact_dir"] = u.artefact_dir;
+    up.push_back(std::move(e));
+  }
+  in.upstream.clear();
+  Json doc = Json::object();
+  doc["stage"] = in.stage;
+  doc["key"] = in.key;
+  doc["name"] = name;
+  doc["labels"] = labels;
+  doc["params"] = std::move(in.params);
+  doc["upstream"] = std::move(up);
+  doc["work_dir"] = in.work_dir;
+  doc["artefact_dir"] = in.artefact_dir;
+  return doc;
+}
+
+StageInput input_from_json(Json&& doc) {
   StageInput in;
   in.stage = doc.at("stage").get<std::string>();
   in.key = doc.at("key").get<std::string>();
-  in.params = doc.at("params");
+  in.params = std::move(doc.at("params"));
   in.work_dir = doc.value("work_dir", "");
   in.artefact_dir = doc.value("artefact_dir", "");
-  for (const auto& u : doc.at("upstream")) {
+  for (auto& u : doc.at("upstream")) {
     UpstreamInput x;
     x.name = u.value("name", "");
     x.stage = u.value("stage", "");
     x.key = u.value("key", "");
-    x.params = u.value("params", Json::object());
-    x.labels = u.value("labels", Json::object());
-    x.result = u.value("result", Json::object());
-    x.tables = rows_from_json(u.value("tables", Json::object()));
+    x.params = take(u, "params", Json::object());
+    x.labels = take(u, "labels", Json::object());
+    x.result = take(u, "result", Json::object());
+    x.tables = rows_from_json(take(u, "tables", Json::object()));
     x.artefact_dir = u.value("artefact_dir", "");
     in.upstream.push_back(std::move(x));
   }
   return in;
 }
 
+StageInput input_from_json(const Json& doc) {
+  return input_from_json(Json(doc));
+}
+
 Json output_to_json(const StageOutput& out) {
   return Json{{"result", out.result}, {"tables", rows_to_json(out.tables)}, {"warnings", out.warnings}};
 }
 
-StageOutput output_from_json(const Json& doc) {
+StageOutput output_from_json(Json&& doc) {
   StageOutput out;
-  out.result = doc.at("result");
-  out.tables = rows_from_json(doc.value("tables", Json::object()));
+  out.result = std::move(doc.at("result"));
+  out.tables = rows_from_json(take(doc, "tables", Json::object()));
   out.warnings = doc.value("warnings", std::vector<std::string>{});
   return out;
+}
+
+StageOutput output_from_json(const Json& doc) {
+  return output_from_json(Json(doc));
 }
 
 bool output_finite(const StageOutput& out) {
@@ -111,16 +166,28 @@ bool output_finite(const StageOutput& out) {
   return true;
 }
 
-Json result_to_json(const ResultFile& r) {
+Json output_to_json(StageOutput&& out) {
+  Json j = Json::object();
+  j["result"] = std::move(out.result);
+  j["tables"] = rows_to_json(std::move(out.tables));
+  j["warnings"] = std::move(out.warnings);
+  return j;
+}
+
+Json result_to_json(ResultFile&& r) {
   Json j{{"key", r.key},     {"attempt", r.attempt},         {"status", r.ok ? "ok" : "failed"},
          {"cpu_s", r.cpu_s}, {"peak_rss_mb", r.peak_rss_mb}, {"wall_s", r.wall_s}};
   if (r.ok) {
-    j["output"] = output_to_json(r.output);
+    j["output"] = output_to_json(std::move(r.output));
   } else {
     j["error"] = r.error;
     j["retryable"] = r.retryable;
   }
   return j;
+}
+
+Json result_to_json(const ResultFile& r) {
+  return result_to_json(ResultFile(r));
 }
 
 std::optional<ResultFile> read_result_file(const std::string& path, const std::string& key,
@@ -148,7 +215,7 @@ std::optional<ResultFile> read_result_file(const std::string& path, const std::s
     r.peak_rss_mb = j.value("peak_rss_mb", 0.0);
     r.wall_s = j.value("wall_s", 0.0);
     if (r.ok) {
-      r.output = output_from_json(j.at("output"));
+      r.output = output_from_json(std::move(j.at("output")));
       // NaN/Inf cannot be written as JSON numbers (they come out as null); the worker checks before writing,
       // this catches a non-number result document.
       if (!r.output.result.is_object()) return fail("result file " + path + ": result is not a JSON object");

@@ -21,11 +21,16 @@ SpoolPaths spool_paths(const std::string& spool, const std::string& key, std::in
 // Create the attempt's work and artefact directories (and the spool itself).
 void make_attempt_dirs(const SpoolPaths& p);
 
-// StageInput <-> JSON (the input document; upstream tables as {columns, data}).
+// StageInput <-> JSON (the input document; upstream tables as {columns, data}). The rvalue forms move the
+// typed rows (most of a document's size) instead of copying them.
 Json input_to_json(const StageInput& in, const std::string& name, const Json& labels);
+Json input_to_json(StageInput&& in, const std::string& name, const Json& labels);
 StageInput input_from_json(const Json& doc);
+StageInput input_from_json(Json&& doc);
 Json output_to_json(const StageOutput& out);
+Json output_to_json(StageOutput&& out);
 StageOutput output_from_json(const Json& doc);
+StageOutput output_from_json(Json&& doc);
 // All numbers in the result and the typed rows finite?
 bool output_finite(const StageOutput& out);
 
@@ -40,6 +45,7 @@ struct ResultFile {
   double cpu_s = 0, peak_rss_mb = 0, wall_s = 0;
 };
 Json result_to_json(const ResultFile& r);
+Json result_to_json(ResultFile&& r);
 // Parse and validate a result file; nullopt (with *why) if missing, truncated, not ours or not finite.
 std::optional<ResultFile> read_result_file(const std::string& path, const std::string& key,
                                            std::int64_t attempt, std::string* why = nullptr);

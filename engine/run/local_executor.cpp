@@ -180,7 +180,7 @@ void LocalExecutor::submit(std::vector<Job> batch) {
   for (auto& job : batch) {
     if (free_slots() == 0) throw std::logic_error("LocalExecutor::submit: no free slot");
     SpoolPaths paths = spool_paths(opt_.spool, job.key, job.attempt);
-    Json doc = input_to_json(job.input, job.name, job.labels);
+    Json doc = input_to_json(std::move(job.input), job.name, job.labels);  // the rows moved, not copied
     doc["attempt"] = job.attempt;
     doc["result_path"] = paths.result;
     doc["stderr_path"] = paths.stderr_file;

@@ -156,7 +156,7 @@ int worker_main(int in_fd, int out_fd, const StageRegistry& registry) {
       const StageSpec* spec = registry.find(doc.at("stage").get<std::string>());
       if (!spec)
         throw StageError("this dpiflow build has no stage '" + doc.at("stage").get<std::string>() + "'");
-      StageInput in = input_from_json(doc);
+      StageInput in = input_from_json(std::move(doc));
       r = run_stage_attempt(*spec, in, r.attempt);
     } catch (const StageError& e) {
       r.ok = false;
@@ -174,7 +174,7 @@ int worker_main(int in_fd, int out_fd, const StageRegistry& registry) {
       // Not fsynced: the file is a hand-over to the coordinator, not the record. A killed worker cannot tear
       // it (tmp + rename); a machine crash can lose it, and then the task runs again (the coordinator
       // validates every result file before it ingests it). Two fsyncs per task cost more than a noop task.
-      write_file_atomic(result_path, result_to_json(r).dump(), false);
+      write_file_atomic(result_path, result_to_json(std::move(r)).dump(), false);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "dpiflow worker: %s\n", e.what());
       return 3;

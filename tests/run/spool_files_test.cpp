@@ -112,6 +112,45 @@ TEST(SpoolFiles, InputDocumentRoundTrips) {
   EXPECT_EQ(back.work_dir, "/w");
 }
 
+TEST(SpoolFiles, MovingFormsWriteTheSameDocumentsAndTakeTheRows) {
+  // The rvalue forms move the typed rows (a stage II result holds millions) instead of copying them: the
+  // documents must be the same as the copying forms', and the rows must have left their source.
+  StageInput in;
+  in.stage = "noop";
+  in.key = "abc";
+  in.params = Json{{"x", 2.0}};
+  UpstreamInput u;
+  u.name = "up";
+  u.stage = "noop";
+  u.key = "k0";
+  u.result = Json{{"sum", 1.0}};
+  u.tables["t"] = Rows{{"a", "b"}, Json::array({Json::array({1, 2.5}), Json::array({3, -4.0})})};
+  in.upstream.push_back(u);
+  const Json copied = run::input_to_json(in, "down", Json{{"x", 2.0}});
+  const Json moved = run::input_to_json(std::move(in), "down", Json{{"x", 2.0}});
+  EXPECT_EQ(moved, copied);
+  EXPECT_TRUE(in.upstream.empty());  // NOLINT(bugprone-use-after-move): checking that it was moved
+  StageInput back = run::input_from_json(Json(copied));
+  EXPECT_EQ(back.upstream.at(0).tables.at("t").data, u.tables.at("t").data);
+  EXPECT_EQ(run::input_from_json(copied).upstream.at(0).tables.at("t").data, u.tables.at("t").data);
+
+  run::ResultFile r;
+  r.key = "abc";
+  r.attempt = 3;
+  r.ok = true;
+  r.output.result = Json{{"n", 2}};
+  r.output.tables["t"] = u.tables.at("t");
+  r.output.warnings = {"w"};
+  const Json rc = run::result_to_json(r);
+  const Json rm = run::result_to_json(std::move(r));
+  EXPECT_EQ(rm, rc);
+  EXPECT_TRUE(r.output.tables.empty());  // NOLINT(bugprone-use-after-move)
+  const StageOutput o = run::output_from_json(Json(rc.at("output")));
+  EXPECT_EQ(o.tables.at("t").data, u.tables.at("t").data);
+  EXPECT_EQ(o.warnings, std::vector<std::string>{"w"});
+  EXPECT_EQ(run::output_from_json(rc.at("output")).result, Json({{"n", 2}}));
+}
+
 TEST(SpoolFiles, StderrTailStartsAtALineBoundary) {
   TempDir d;
   std::string text;

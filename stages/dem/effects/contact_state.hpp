@@ -16,7 +16,10 @@ namespace dpiflow::dem {
 // around each std::sqrt. On x86-64 one in-place sqrtsd: the intrinsic form (_mm_sqrt_sd on a zeroed vector)
 // costs two extra moves per root, which GCC does not remove.
 inline double root(double x) {
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__AVX__)
+  asm("vsqrtsd %0, %0, %0" : "+x"(x));  // VEX form in AVX builds (DPIFLOW_NATIVE): no SSE/AVX transitions
+  return x;
+#elif defined(__x86_64__) && defined(__GNUC__)
   asm("sqrtsd %0, %0" : "+x"(x));
   return x;
 #elif defined(__SSE2__)
