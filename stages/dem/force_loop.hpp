@@ -22,7 +22,9 @@ template <unsigned F, bool Wall>
 [[gnu::always_inline]] inline void System::interact(int i, int j, const double* n, double gap, double rj,
                                                     const double* vj, const double* wj, double inv_mj,
                                                     double inv_ij, int mat_j, ContactHistory& h,
-                                                    [[maybe_unused]] ContactLogState* lg, PairMemo& memo) {
+                                                    [[maybe_unused]] ContactLogState* lg, PairMemo& memo,
+                                                    [[maybe_unused]] const LoopConstants& lc,
+                                                    [[maybe_unused]] OverlapMax& om) {
   auto& P = particles;
   const auto ui = static_cast<std::size_t>(i);
   const double ri = P.radius[ui];
@@ -48,9 +50,9 @@ template <unsigned F, bool Wall>
     if constexpr ((F & kVdw) != 0) {
       if (c.p->hamaker > 0) {
         if constexpr (Wall)
-          memo.vdw_min = effects::vdw_sphere_plane(c.p->hamaker, ri, options.h_min);
+          memo.vdw_min = effects::vdw_sphere_plane(c.p->hamaker, ri, lc.h_min);
         else
-          memo.vdw_min = effects::vdw_sphere_sphere(c.p->hamaker, ri, rj, options.h_min);
+          memo.vdw_min = effects::vdw_sphere_sphere(c.p->hamaker, ri, rj, lc.h_min);
       }
     }
   }
@@ -75,17 +77,17 @@ template <unsigned F, bool Wall>
       if constexpr ((F & kMindlin) != 0) {
         const double vt[3] = {vr0 - vn * n[0], vr1 - vn * n[1], vr2 - vn * n[2]};
         effects::mindlin_xyz(h.xi.data(), n, vt, c.p->mu_s, c.p->g_star, memo.mindlin, c.a, c.sqrt_a, c.load,
-                             dt_, ft);
+                             lc.dt, ft);
       }
       if constexpr ((F & kRolling) != 0) {
         const double wr[3] = {wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]};
-        effects::rolling_xyz(wr, n, c.p->mu_r * c.r_star, c.load, P.inv_inertia[ui] + inv_ij, dt_, mr);
+        effects::rolling_xyz(wr, n, c.p->mu_r * c.r_star, c.load, P.inv_inertia[ui] + inv_ij, lc.dt, mr);
       }
       const double rmin = Wall ? ri : std::min(ri, rj);
-      if (c.delta > max_overlap_ratio_ * rmin) {  // the guard's largest overlap / smaller radius
-        max_overlap_ratio_ = c.delta / rmin;
-        overlap_i_ = i;
-        overlap_j_ = j;
+      if (c.delta > om.ratio * rmin) {  // the guard's largest overlap / smaller radius
+        om.ratio = c.delta / rmin;
+        om.i = i;
+        om.j = j;
       }
       if constexpr ((F & kLog) != 0) {
         if (lg->t_start < 0) lg->t_start = time_;
@@ -98,9 +100,9 @@ template <unsigned F, bool Wall>
     }
   }
   if constexpr ((F & kVdw) != 0) {
-    if (gap <= options.h_cut && c.p->hamaker > 0) {
-      const double h_eff = std::max(gap, options.h_min);
-      if (h_eff == options.h_min)
+    if (gap <= lc.h_cut && c.p->hamaker > 0) {
+      const double h_eff = std::max(gap, lc.h_min);
+      if (h_eff == lc.h_min)
         c.fn -= memo.vdw_min;
       else if constexpr (Wall)
         c.fn -= effects::vdw_sphere_plane(c.p->hamaker, ri, h_eff);
@@ -157,6 +159,8 @@ void System::compute_forces() {
   const double* x = P.x.data()->data();
   const double* rad = P.radius.data();
   PairMemo memo;  // reset before each loop below: the wall loop computes other constants from the same key
+  const LoopConstants lc{options.h_cut, options.h_min, dt_};
+  OverlapMax om{max_overlap_ratio_, overlap_i_, overlap_j_};
   // small-small pairs from the Verlet list, in two passes: a lean one over every listed pair that keeps those
   // in range (and releases the histories of those that left it), then the contacts
   {
@@ -192,7 +196,8 @@ void System::compute_forces() {
       const double inv = 1.0 / dist;
       const double n[3] = {d0 * inv, d1 * inv, d2 * inv};
       interact<F, false>(pi[k], pj[k], n, dist - sum_r, rad[j], P.v[j].data(), P.w[j].data(), P.inv_mass[j],
-                         P.inv_inertia[j], P.material[j], hist[k], kL ? &list_.log[k] : nullptr, memo);
+                         P.inv_inertia[j], P.material[j], hist[k], kL ? &list_.log[k] : nullptr, memo, lc,
+                         om);
     }
   }
   // large bodies against everything else, directly
@@ -228,7 +233,7 @@ void System::compute_forces() {
       const double inv = 1.0 / dist;
       const double n[3] = {d0 * inv, d1 * inv, d2 * inv};
       interact<F, false>(static_cast<int>(i), static_cast<int>(L), n, dist - sum_r, rl, vl, wl, P.inv_mass[L],
-                         P.inv_inertia[L], P.material[L], lh[i], kL ? llog + i : nullptr, memo);
+                         P.inv_inertia[L], P.material[L], lh[i], kL ? llog + i : nullptr, memo, lc, om);
       if (pinch && backed_[i] && !P.fixed[i] && sum_r - dist > options.pinch_overlap * rad[i])
         to_embed_.push_back(static_cast<int>(i));
     }
@@ -261,7 +266,7 @@ void System::compute_forces() {
         }
         if (pinch && gap < 0) backed_[i] = 1;
         interact<F, true>(static_cast<int>(i), wid, pn, gap, 0.0, zero, zero, 0.0, 0.0, wm, wh[i],
-                          kL ? wlog + i : nullptr, memo);
+                          kL ? wlog + i : nullptr, memo, lc, om);
       }
       continue;
     }
@@ -279,9 +284,12 @@ void System::compute_forces() {
       }
       if (pinch && wc.gap < 0) backed_[i] = 1;
       interact<F, true>(static_cast<int>(i), wid, wc.normal.data(), wc.gap, 0.0, wc.wall_velocity.data(),
-                        zero, 0.0, 0.0, wm, wh[i], kL ? wlog + i : nullptr, memo);
+                        zero, 0.0, 0.0, wm, wh[i], kL ? wlog + i : nullptr, memo, lc, om);
     }
   }
+  max_overlap_ratio_ = om.ratio;
+  overlap_i_ = om.i;
+  overlap_j_ = om.j;
   for (auto& b : body_) b->apply(P, time_);
   if (!to_embed_.empty()) {
     for (int i : to_embed_) embed(static_cast<std::size_t>(i));

@@ -108,7 +108,7 @@ class System {
   template <unsigned F, bool Wall>
   void interact(int i, int j, const double* n, double gap, double rj, const double* vj, const double* wj,
                 double inv_mj, double inv_ij, int mat_j, ContactHistory& h, ContactLogState* lg,
-                PairMemo& memo);
+                PairMemo& memo, const LoopConstants& lc, OverlapMax& om);
 
   std::vector<WallEntry> walls_;
   std::vector<std::string> effect_names_;

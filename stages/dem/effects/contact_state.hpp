@@ -69,6 +69,17 @@ struct PairMemo {
   double vdw_min = 0;  // the vdW force at h_min (when hamaker > 0)
 };
 
+// What the force loop's kernel reads and updates besides the pair, as locals of the loop: held in System
+// members, these doubles would be reloaded (and the running maximum stored) after every force written, since
+// a store through a double* may alias any double member. Copied in once per force evaluation, and the overlap
+// maximum written back once.
+struct LoopConstants {
+  double h_cut = 0, h_min = 0, dt = 0;
+};
+struct OverlapMax {
+  double ratio = 0;  // largest overlap / smaller radius so far
+  int i = -1, j = 0;
+};
 struct ContactState {
   const PairParams* p = nullptr;
   Vec3 n;             // unit normal, from j to i
