@@ -34,12 +34,6 @@ void make_attempt_dirs(const SpoolPaths& p) {
 // Typed rows are most of a document's size (a stage II run logs millions of collision rows), so the
 // functions that take a document or rows by rvalue move the rows instead of copying them: one copy of the
 // rows in memory instead of two or three (docs/running.md, "Limits").
-static Json rows_to_json(const std::map<std::string, Rows>& tables) {
-  Json t = Json::object();
-  for (const auto& [name, rows] : tables) t[name] = Json{{"columns", rows.columns}, {"data", rows.data}};
-  return t;
-}
-
 static Json rows_to_json(std::map<std::string, Rows>&& tables) {
   Json t = Json::object();
   for (auto& [name, rows] : tables) {
@@ -67,27 +61,6 @@ static std::map<std::string, Rows> rows_from_json(Json&& t) {
 static Json take(Json& doc, const char* k, Json fallback) {
   auto it = doc.find(k);
   return it == doc.end() ? std::move(fallback) : std::move(*it);
-}
-
-Json input_to_json(const StageInput& in, const std::string& name, const Json& labels) {
-  Json up = Json::array();
-  for (const auto& u : in.upstream)
-    up.push_back(Json{{"name", u.name},
-                      {"stage", u.stage},
-                      {"key", u.key},
-                      {"params", u.params},
-                      {"labels", u.labels},
-                      {"result", u.result},
-                      {"tables", rows_to_json(u.tables)},
-                      {"artefact_dir", u.artefact_dir}});
-  return Json{{"stage", in.stage},
-              {"key", in.key},
-              {"name", name},
-              {"labels", labels},
-              {"params", in.params},
-              {"upstream", std::move(up)},
-              {"work_dir", in.work_dir},
-              {"artefact_dir", in.artefact_dir}};
 }
 
 Json input_to_json(StageInput&& in, const std::string& name, const Json& labels) {
@@ -139,12 +112,17 @@ StageInput input_from_json(Json&& doc) {
   return in;
 }
 
+// The copying forms: a copy, then the moving form (one way to write each document).
+Json input_to_json(const StageInput& in, const std::string& name, const Json& labels) {
+  return input_to_json(StageInput(in), name, labels);
+}
+
 StageInput input_from_json(const Json& doc) {
   return input_from_json(Json(doc));
 }
 
 Json output_to_json(const StageOutput& out) {
-  return Json{{"result", out.result}, {"tables", rows_to_json(out.tables)}, {"warnings", out.warnings}};
+  return output_to_json(StageOutput(out));
 }
 
 StageOutput output_from_json(Json&& doc) {
