@@ -13,8 +13,8 @@ B=${1:-./build/engine/cli/dpiflow}
 WF=${2:-workflows/paper.yaml}
 sql() { "$B" -q sql -w "$WF" --format csv "$1" | tail -n +2 | tr -d '\r' | sed -e 's/^"\(.*\)"$/\1/' -e 's/""/"/g'; }
 # the campaign's keys (the store may hold other campaigns' tasks)
-IN_CAMPAIGN="key IN (SELECT ct.key FROM campaign_task ct JOIN campaign c ON c.name = ct.campaign
-  WHERE c.workflow_file LIKE '%' || 'paper.yaml')"
+CAMPAIGN=$(sed -n 's/^campaign: *//p' "$WF" | head -1)
+IN_CAMPAIGN="key IN (SELECT key FROM campaign_task WHERE campaign = '$CAMPAIGN')"
 sizes=$(sql "SELECT DISTINCT CAST(round(carrier_diameter_um) AS INTEGER) FROM impact WHERE $IN_CAMPAIGN ORDER BY 1")
 
 for d in $sizes; do
