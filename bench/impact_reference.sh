@@ -3,7 +3,9 @@
 # 15 m/s at 45 deg, shear flow 20 m/s, orientation 0, run to the end criterion on one core. Targets: < 15 s
 # with the reduced-modulus profile (E = 1e8 Pa), < 90 s with the physical modulus.
 #
-#   bench/impact_reference.sh [BUILD_DIR (default build)] [reduced|physical|both (default both)] [REPEATS (3)]
+#   bench/impact_reference.sh [BUILD_DIR (default build)] [reduced|physical|both (default both)] [REPEATS (3)] [DT]
+#
+# DT (e.g. "2.1 ns") fixes the time step instead of the derived one (docs/impact.md, "Time step").
 #
 # Runs a one-impact workflow with `dpiflow run -j 1` in a fresh store per repeat (so the coating prerequisite is
 # also run; its time is reported apart) and prints, from the store's attempt table, the wall and CPU seconds
@@ -14,6 +16,7 @@ set -euo pipefail
 build=${1:-build}
 profiles=${2:-both}
 repeats=${3:-3}
+dt=${4:-}
 [ "$profiles" = both ] && profiles="reduced physical"
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin="$root/$build/engine/cli/dpiflow"
@@ -42,6 +45,7 @@ tasks:
       orientation: 0
       stiffness: $prof
 YAML
+    [ -n "$dt" ] && echo "      dt: $dt" >>"$dir/ref.yaml"
     (cd "$dir" && "$bin" -q run ref.yaml -j 1 >run.log 2>&1) || true
     line=$("$bin" -q sql --store "$dir/ref.sqlite" --format csv \
       "SELECT t.stage, a.status, a.wall_s, a.cpu_s, replace(substr(a.error, 1, 300), char(10), ' ')
