@@ -5,7 +5,8 @@
 # the others are fixed (above 1.28 ns the stage warns that they give fewer than 30 steps per contact). 2.1 ns is
 # the spec's plain rule, 0.1 x the Rayleigh time of the drug. The write-up is in docs/impact.md, "Time step".
 # Run:     dpiflow run workflows/impact-timestep.yaml -j 2
-# Results: bash workflows/impact-timestep.sh   (the table of docs/impact.md, "Time step")
+# Results: dpiflow tradeoff impact -w workflows/impact-timestep.yaml --by dt_s \
+#            --responses fpf_loaded,rpf_loaded,dpf_loaded,fpf_aerosol --cost cpu_s,steps,end_time_s --reference 1.28e-9
 campaign: impact-timestep
 store: ../results/impact-timestep.sqlite
 tasks:

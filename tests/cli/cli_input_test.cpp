@@ -116,7 +116,7 @@ TEST(CliInput, EveryCommandHasHelp) {
     EXPECT_TRUE(has(top.out, c)) << "dpiflow --help lists " << c << ":\n" << top.out;
   EXPECT_FALSE(has(top.out, "worker")) << "the internal worker command is hidden";
   for (const char* c : {"run", "plan", "validate", "status", "query", "sql", "show", "export", "gc", "stages",
-                        "dem", "explain", "fit", "surface", "report"}) {
+                        "dem", "explain", "fit", "surface", "report", "tradeoff"}) {
     auto r = dpiflow({c, "--help"});
     if (!has(top.out, std::string(" ") + c)) continue;  // that component has not landed in this build
     EXPECT_EQ(r.code, 0) << c << ": " << r.err;

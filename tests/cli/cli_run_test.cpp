@@ -108,6 +108,30 @@ TEST(CliRun, WorkflowOptionScopesStatusAndQueryToItsCampaign) {
   EXPECT_EQ(dpiflow({"query", "impact", "-w", wc, "--all-campaigns"}).code, 0);
 }
 
+// `tradeoff` reads the workflow's campaign through the query layer: its columns are checked against the view
+// (exit 2 naming the column), a campaign without rows of the view gives the header and no rows.
+TEST(CliRun, TradeoffChecksItsColumnsAgainstTheView) {
+  CampaignDir d;
+  auto wa = d.file("a.yaml",
+                   "campaign: ca\nstore: s.sqlite\ntasks:\n  t:\n    stage: noop\n    sweep: {x: [1, 2]}\n");
+  ASSERT_EQ(dpiflow({"run", wa}).code, 0);
+  auto ok = dpiflow({"tradeoff", "impact", "-w", wa, "--by", "dt_s", "--responses", "fpf_loaded,rpf_loaded",
+                     "--cost", "cpu_s,steps", "--format", "csv"});
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(
+      ok.out.find("dt_s,n,reference,mean_fpf_loaded,sd_fpf_loaded,delta_fpf_loaded,z_fpf_loaded,"
+                  "mean_rpf_loaded,sd_rpf_loaded,delta_rpf_loaded,z_rpf_loaded,median_cpu_s,ratio_cpu_s,"
+                  "median_steps,ratio_steps\r\n"),
+      std::string::npos)
+      << ok.out;
+  auto bad = dpiflow({"tradeoff", "impact", "-w", wa, "--by", "dt_ss", "--responses", "fpf_loaded"});
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.err.find("dt_ss"), std::string::npos) << bad.err;
+  EXPECT_EQ(dpiflow({"tradeoff", "impact", "-w", wa, "--responses", "fpf_loaded"}).code, 2)
+      << "--by is required";
+  EXPECT_EQ(dpiflow({"tradeoff", "impactt", "-w", wa, "--by", "dt_s", "--responses", "fpf_loaded"}).code, 2);
+}
+
 TEST(CliRun, PlanExplainsWhyATaskRuns) {
   CampaignDir d;
   auto wf = d.file("wf.yaml", R"(campaign: p
