@@ -67,7 +67,8 @@ Table tradeoff_table(const Table& rows, const TradeoffSpec& spec) {
     const auto& row = rows.rows[i];
     const Json& knob = row[kb];
     if (!knob.is_number() && !knob.is_string())
-      throw QueryError("tradeoff: row " + std::to_string(i + 1) + " has no value of the knob '" + spec.by + "'");
+      throw QueryError("tradeoff: row " + std::to_string(i + 1) + " has no value of the knob '" + spec.by +
+                       "'");
     auto& g = groups[knob];
     g.resize(ncol);
     ++counts[knob];
@@ -140,7 +141,8 @@ Table tradeoff_table(const Table& rows, const TradeoffSpec& spec) {
         line.push_back(have_ref && se > 0 ? number_or_null(delta / se) : Json(nullptr));
       } else {
         line.push_back(have ? Json(s.median) : Json(nullptr));
-        line.push_back(have && have_ref && r.median != 0 ? number_or_null(s.median / r.median) : Json(nullptr));
+        line.push_back(have && have_ref && r.median != 0 ? number_or_null(s.median / r.median)
+                                                         : Json(nullptr));
       }
     }
     out.rows.push_back(std::move(line));

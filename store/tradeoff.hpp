@@ -22,8 +22,8 @@ struct TradeoffSpec {
   std::optional<Json> reference;
 };
 
-// From rows holding the columns of `spec` (others are ignored): one row per group, ordered by the knob's value
-// (numbers ascending, then strings), with the columns
+// From rows holding the columns of `spec` (others are ignored): one row per group, ordered by the knob's
+// value (numbers ascending, then strings), with the columns
 //   BY, n, reference (1 for the reference group),
 //   per response R: mean_R, sd_R (sample standard deviation over the group, 0 for one row),
 //                   delta_R (mean_R - the reference's), z_R (delta_R / its standard error

@@ -13,9 +13,10 @@ namespace {
 Table study() {
   Table t;
   t.columns = {"dt", "fpf", "cpu", "other"};
-  t.rows = {{Json(2.0), Json(0.29), Json(5.0), Json("x")},    {Json(1.0), Json(0.30), Json(10.0), Json("y")},
-            {Json(1.0), Json(0.28), Json(30.0), Json(nullptr)}, {Json(2.0), Json(0.27), Json(7.0), Json(1)},
-            {Json(1.0), Json(0.32), Json(20.0), Json(2)},       {Json("coarse"), Json(0.5), Json(1.0), Json(3)}};
+  t.rows = {
+      {Json(2.0), Json(0.29), Json(5.0), Json("x")},      {Json(1.0), Json(0.30), Json(10.0), Json("y")},
+      {Json(1.0), Json(0.28), Json(30.0), Json(nullptr)}, {Json(2.0), Json(0.27), Json(7.0), Json(1)},
+      {Json(1.0), Json(0.32), Json(20.0), Json(2)},       {Json("coarse"), Json(0.5), Json(1.0), Json(3)}};
   return t;
 }
 
@@ -82,7 +83,8 @@ TEST(Tradeoff, ReferenceIsTheNearestNumberWithinOnePercentOrAString) {
     tradeoff_table(study(), s);
     FAIL() << "a reference 2.5% from every group must be refused";
   } catch (const QueryError& e) {
-    EXPECT_NE(std::string(e.what()).find("no group with dt = 2.05 (within 1%); the groups are 1.0, 2.0, \"coarse\""),
+    EXPECT_NE(std::string(e.what()).find(
+                  "no group with dt = 2.05 (within 1%); the groups are 1.0, 2.0, \"coarse\""),
               std::string::npos)
         << e.what();
   }
