@@ -27,9 +27,7 @@ CommandRegistrar reg("export", 53, [](CLI::App& app, AppContext&) {
   sub->add_option("--out", o->out, "output file (default: standard output)");
   sub->add_option("--where", o->where, "COLUMN OP VALUE, as for query; repeat to AND");
   sub->add_option("--order", o->order, "order by COLUMN [desc], comma-separated")->delimiter(',');
-  auto* camp = sub->add_option("--campaign", o->campaign,
-                               "only tasks of this campaign (default with -w: the workflow's)");
-  sub->add_flag("--all-campaigns", o->all_campaigns, "rows of every campaign in the store")->excludes(camp);
+  add_campaign_options(sub, o->campaign, o->all_campaigns);
   return std::function<int()>([o, store]() {
     return run_store_command([&]() {
       const auto fmt = store::parse_format(o->format);

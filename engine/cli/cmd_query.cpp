@@ -26,9 +26,7 @@ CommandRegistrar reg("query", 50, [](CLI::App& app, AppContext&) {
   sub->add_option("--columns", o->columns, "columns to show, comma-separated (default: all)")->delimiter(',');
   sub->add_option("--order", o->order, "order by COLUMN [desc], comma-separated")->delimiter(',');
   sub->add_option("--limit", o->limit, "at most N rows");
-  auto* camp = sub->add_option("--campaign", o->campaign,
-                               "only tasks of this campaign (default with -w: the workflow's)");
-  sub->add_flag("--all-campaigns", o->all_campaigns, "rows of every campaign in the store")->excludes(camp);
+  add_campaign_options(sub, o->campaign, o->all_campaigns);
   sub->add_option("--format", o->format, "table, csv or json")->capture_default_str();
   sub->footer(
       "Example: dpiflow query impact -w workflows/paper.yaml --where 'velocity_m_s >= 10' "

@@ -46,9 +46,7 @@ CommandRegistrar reg("tradeoff", 55, [](CLI::App& app, AppContext&) {
                   "the knob value the others are compared with (a number matches the nearest group within "
                   "1%; default: the smallest value)");
   sub->add_option("--where", o->where, "COLUMN OP VALUE, as in `query`; repeat to AND");
-  auto* camp = sub->add_option("--campaign", o->campaign,
-                               "only tasks of this campaign (default with -w: the workflow's)");
-  sub->add_flag("--all-campaigns", o->all_campaigns, "rows of every campaign in the store")->excludes(camp);
+  add_campaign_options(sub, o->campaign, o->all_campaigns);
   sub->add_option("--format", o->format, "table, csv or json")->capture_default_str();
   sub->footer(
       "Per knob value: n rows; per response R mean_R, sd_R (sample standard deviation over the group), "

@@ -86,6 +86,12 @@ std::string workflow_campaign(const std::string& workflow) {
   throw InputError({d});
 }
 
+void add_campaign_options(CLI::App* sub, std::string& campaign, bool& all_campaigns) {
+  auto* camp = sub->add_option("--campaign", campaign,
+                               "only tasks of this campaign (default with -w: the workflow's)");
+  sub->add_flag("--all-campaigns", all_campaigns, "rows of every campaign in the store")->excludes(camp);
+}
+
 std::string scoped_campaign(const StoreOption& opt, const std::string& given, bool all_campaigns) {
   if (!given.empty() || all_campaigns || opt.workflow.empty()) return given;
   return workflow_campaign(opt.workflow);

@@ -27,6 +27,10 @@ std::string resolve_store_path(const StoreOption& opt);
 // as the default campaign of the commands that take -w, so that a workflow's results are what they show.
 std::string workflow_campaign(const std::string& workflow);
 
+// --campaign NAME and --all-campaigns (exclusive) of the commands that read a view's rows (query, export,
+// tradeoff); scoped_campaign() turns them into the campaign to show.
+void add_campaign_options(CLI::App* sub, std::string& campaign, bool& all_campaigns);
+
 // The campaign a store-reading command shows: `given` if set; else, unless `all_campaigns`, the workflow's
 // with -w; else "" (every campaign).
 std::string scoped_campaign(const StoreOption& opt, const std::string& given, bool all_campaigns);

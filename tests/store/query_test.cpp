@@ -8,21 +8,12 @@
 namespace dpiflow::store::testing {
 namespace {
 
-class QueryTest : public StoreTest {
+class QueryTest : public TwoCampaignStoreTest {
  protected:
   void SetUp() override {
-    StoreTest::SetUp();
-    auto s = coordinator();
-    std::vector<TaskSpec> tasks;
-    // velocity 5, 10, 15, 20 m/s; angle 0.5 rad * i; diameters 100 um and 70 um.
-    for (int i = 0; i < 4; ++i) tasks.push_back(fake_task(i, 5.0 * (i + 1), 0.5 * i, i < 2 ? 1e-4 : 7e-5));
-    s->register_campaign(fake_workflow("c", tasks));
-    s->register_campaign(fake_workflow("other", {fake_task(50, 99, 0, 1e-4)}));
-    std::vector<FinishedTask> batch;
-    for (int i = 0; i < 4; ++i) batch.push_back(finished(fake_key(i), 0, 0.1 * i, 3));
-    batch.push_back(finished(fake_key(50), 0, 9));
-    batch[1].output.tables["fake_result"].data[0][2] = "it's; DROP TABLE task; --";
-    s->ingest(batch);
+    seed([](std::vector<FinishedTask>& batch) {
+      batch[1].output.tables["fake_result"].data[0][2] = "it's; DROP TABLE task; --";
+    });
   }
 };
 

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "engine/core/registry.hpp"
@@ -154,6 +155,28 @@ class StoreTest : public ::testing::Test {
 
   std::string dir, path;
   StageRegistry registry;
+};
+
+// A store with two campaigns of the fake stage: "c" holds tasks 0-3 (velocity 5, 10, 15, 20 m/s; angle 0.5
+// rad
+// * i; diameters 100, 100, 70, 70 um; score 0.1 i, 3 series rows each), "other" task 50 (velocity 99, 100 um,
+// score 9). `tweak` may change the finished tasks before they are ingested.
+class TwoCampaignStoreTest : public StoreTest {
+ protected:
+  void SetUp() override { seed({}); }
+  void seed(const std::function<void(std::vector<FinishedTask>&)>& tweak) {
+    StoreTest::SetUp();
+    auto s = coordinator();
+    std::vector<TaskSpec> tasks;
+    for (int i = 0; i < 4; ++i) tasks.push_back(fake_task(i, 5.0 * (i + 1), 0.5 * i, i < 2 ? 1e-4 : 7e-5));
+    s->register_campaign(fake_workflow("c", tasks));
+    s->register_campaign(fake_workflow("other", {fake_task(50, 99, 0, 1e-4)}));
+    std::vector<FinishedTask> batch;
+    for (int i = 0; i < 4; ++i) batch.push_back(finished(fake_key(i), 0, 0.1 * i, 3));
+    batch.push_back(finished(fake_key(50), 0, 9));
+    if (tweak) tweak(batch);
+    s->ingest(batch);
+  }
 };
 
 }  // namespace dpiflow::store::testing

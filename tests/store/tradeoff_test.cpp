@@ -140,21 +140,7 @@ TEST(Tradeoff, BadColumnsAreClearErrors) {
   expect_error(s, "no response or cost column");
 }
 
-class TradeoffStore : public StoreTest {
- protected:
-  void SetUp() override {
-    StoreTest::SetUp();
-    auto s = coordinator();
-    std::vector<TaskSpec> tasks;
-    for (int i = 0; i < 4; ++i) tasks.push_back(fake_task(i, 5.0 * (i + 1), 0.5 * i, i < 2 ? 1e-4 : 7e-5));
-    s->register_campaign(fake_workflow("c", tasks));
-    s->register_campaign(fake_workflow("other", {fake_task(50, 99, 0, 1e-4)}));
-    std::vector<FinishedTask> batch;
-    for (int i = 0; i < 4; ++i) batch.push_back(finished(fake_key(i), 0, 0.1 * i, 3));
-    batch.push_back(finished(fake_key(50), 0, 9));
-    s->ingest(batch);
-  }
-};
+using TradeoffStore = TwoCampaignStoreTest;
 
 TEST_F(TradeoffStore, AViewGroupedByAParameterOfOneCampaign) {
   Reader r(path);
