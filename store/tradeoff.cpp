@@ -50,28 +50,88 @@ Json number_or_null(double x) {
 
 }  // namespace
 
+namespace {
+
+struct Group {
+  std::size_t rows = 0;
+  std::vector<std::vector<double>> values;  // per compared column, its non-null values
+};
+using Groups = std::map<Json, Group, KnobLess>;  // one point's groups, by knob value
+
+// Lexicographic order of points (the values of the --group columns), each value ordered as a knob.
+struct PointLess {
+  bool operator()(const std::vector<Json>& a, const std::vector<Json>& b) const {
+    return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end(), KnobLess{});
+  }
+};
+
+std::string point_text(const TradeoffSpec& spec, const std::vector<Json>& point) {
+  std::string t;
+  for (std::size_t g = 0; g < point.size(); ++g)
+    t += (g ? ", " : " at ") + spec.group[g] + " = " + point[g].dump();
+  return t;
+}
+
+// The reference group of one point (see TradeoffSpec::reference).
+Groups::const_iterator reference_of(const Groups& groups, const TradeoffSpec& spec,
+                                    const std::string& where) {
+  if (!spec.reference) return groups.begin();
+  const Json& want = *spec.reference;
+  auto ref = groups.end();
+  if (want.is_number()) {
+    const double x = want.get<double>();
+    double best = INFINITY;
+    for (auto it = groups.begin(); it != groups.end(); ++it) {
+      if (!it->first.is_number()) continue;
+      const double d = std::abs(it->first.get<double>() - x);
+      if (d <= 0.01 * std::abs(x) && d < best) {
+        best = d;
+        ref = it;
+      }
+    }
+  } else {
+    ref = groups.find(want);
+  }
+  if (ref == groups.end()) {
+    std::string have;
+    for (const auto& [k, v] : groups) have += (have.empty() ? "" : ", ") + k.dump();
+    throw QueryError("tradeoff: no group with " + spec.by + " = " + want.dump() +
+                     (want.is_number() ? " (within 1%)" : "") + where + "; the groups are " + have);
+  }
+  return ref;
+}
+
+}  // namespace
+
 Table tradeoff_table(const Table& rows, const TradeoffSpec& spec) {
   if (spec.by.empty()) throw QueryError("tradeoff: no knob column (--by)");
   if (spec.responses.empty() && spec.costs.empty())
     throw QueryError("tradeoff: no response or cost column to compare");
   const std::size_t kb = column_index(rows, spec.by);
-  std::vector<std::size_t> kr, kc;
+  std::vector<std::size_t> kg, kr, kc;
+  for (const auto& g : spec.group) kg.push_back(column_index(rows, g));
   for (const auto& r : spec.responses) kr.push_back(column_index(rows, r));
   for (const auto& c : spec.costs) kc.push_back(column_index(rows, c));
 
-  // group the rows: per knob value, per compared column, its non-null values
+  // group the rows: per point, per knob value
   const std::size_t ncol = kr.size() + kc.size();
-  std::map<Json, std::vector<std::vector<double>>, KnobLess> groups;
-  std::map<Json, std::size_t, KnobLess> counts;
+  std::map<std::vector<Json>, Groups, PointLess> points;
   for (std::size_t i = 0; i < rows.rows.size(); ++i) {
     const auto& row = rows.rows[i];
+    auto no_value = [&](const std::string& what) {
+      return QueryError("tradeoff: row " + std::to_string(i + 1) + " has no value of the " + what);
+    };
+    std::vector<Json> point;
+    for (std::size_t g = 0; g < kg.size(); ++g) {
+      point.push_back(row[kg[g]]);
+      if (!point.back().is_number() && !point.back().is_string())
+        throw no_value("group column '" + spec.group[g] + "'");
+    }
     const Json& knob = row[kb];
-    if (!knob.is_number() && !knob.is_string())
-      throw QueryError("tradeoff: row " + std::to_string(i + 1) + " has no value of the knob '" + spec.by +
-                       "'");
-    auto& g = groups[knob];
-    g.resize(ncol);
-    ++counts[knob];
+    if (!knob.is_number() && !knob.is_string()) throw no_value("knob '" + spec.by + "'");
+    Group& g = points[point][knob];
+    g.values.resize(ncol);
+    ++g.rows;
     for (std::size_t c = 0; c < ncol; ++c) {
       const std::size_t col = c < kr.size() ? kr[c] : kc[c - kr.size()];
       const Json& v = row[col];
@@ -79,73 +139,51 @@ Table tradeoff_table(const Table& rows, const TradeoffSpec& spec) {
       if (!v.is_number())
         throw QueryError("tradeoff: column '" + rows.columns[col] + "' is not numeric (row " +
                          std::to_string(i + 1) + ": " + v.dump() + ")");
-      g[c].push_back(v.get<double>());
+      g.values[c].push_back(v.get<double>());
     }
   }
 
   Table out;
-  out.columns = {spec.by, "n", "reference"};
+  out.columns = spec.group;
+  for (const char* c : {"", "n", "reference"}) out.columns.push_back(*c ? c : spec.by);
   for (const auto& r : spec.responses)
     for (const char* p : {"mean_", "sd_", "delta_", "z_"}) out.columns.push_back(p + r);
   for (const auto& c : spec.costs)
     for (const char* p : {"median_", "ratio_"}) out.columns.push_back(p + c);
-  if (groups.empty()) return out;
 
-  // the reference group
-  auto ref = groups.begin();
-  if (spec.reference) {
-    const Json& want = *spec.reference;
-    ref = groups.end();
-    if (want.is_number()) {
-      const double x = want.get<double>();
-      double best = INFINITY;
-      for (auto it = groups.begin(); it != groups.end(); ++it) {
-        if (!it->first.is_number()) continue;
-        const double d = std::abs(it->first.get<double>() - x);
-        if (d <= 0.01 * std::abs(x) && d < best) {
-          best = d;
-          ref = it;
+  for (const auto& [point, groups] : points) {
+    const auto ref = reference_of(groups, spec, point_text(spec, point));
+    std::vector<Stats> rs(ncol);
+    for (std::size_t c = 0; c < ncol; ++c) rs[c] = stats_of(ref->second.values[c]);
+    for (auto it = groups.begin(); it != groups.end(); ++it) {
+      std::vector<Json> line = point;
+      line.push_back(it->first);
+      line.push_back(Json(static_cast<std::int64_t>(it->second.rows)));
+      line.push_back(Json(static_cast<std::int64_t>(it == ref ? 1 : 0)));
+      for (std::size_t c = 0; c < ncol; ++c) {
+        const Stats s = stats_of(it->second.values[c]);
+        const Stats& r = rs[c];
+        const bool have = s.n > 0, have_ref = r.n > 0;
+        if (c < kr.size()) {
+          if (!have) {
+            line.insert(line.end(), 4, Json(nullptr));
+            continue;
+          }
+          line.push_back(Json(s.mean));
+          line.push_back(Json(s.sd));
+          const double delta = s.mean - r.mean;
+          const double se = std::sqrt(s.sd * s.sd / static_cast<double>(s.n) +
+                                      (have_ref ? r.sd * r.sd / static_cast<double>(r.n) : 0.0));
+          line.push_back(have_ref ? Json(delta) : Json(nullptr));
+          line.push_back(have_ref && se > 0 ? number_or_null(delta / se) : Json(nullptr));
+        } else {
+          line.push_back(have ? Json(s.median) : Json(nullptr));
+          line.push_back(have && have_ref && r.median != 0 ? number_or_null(s.median / r.median)
+                                                           : Json(nullptr));
         }
       }
-    } else {
-      ref = groups.find(want);
+      out.rows.push_back(std::move(line));
     }
-    if (ref == groups.end()) {
-      std::string have;
-      for (const auto& [k, v] : groups) have += (have.empty() ? "" : ", ") + k.dump();
-      throw QueryError("tradeoff: no group with " + spec.by + " = " + want.dump() +
-                       (want.is_number() ? " (within 1%)" : "") + "; the groups are " + have);
-    }
-  }
-  std::vector<Stats> rs(ncol);
-  for (std::size_t c = 0; c < ncol; ++c) rs[c] = stats_of(ref->second[c]);
-
-  for (auto it = groups.begin(); it != groups.end(); ++it) {
-    std::vector<Json> line = {it->first, Json(static_cast<std::int64_t>(counts[it->first])),
-                              Json(static_cast<std::int64_t>(it == ref ? 1 : 0))};
-    for (std::size_t c = 0; c < ncol; ++c) {
-      const Stats s = stats_of(it->second[c]);
-      const Stats& r = rs[c];
-      const bool have = s.n > 0, have_ref = r.n > 0;
-      if (c < kr.size()) {
-        if (!have) {
-          line.insert(line.end(), 4, Json(nullptr));
-          continue;
-        }
-        line.push_back(Json(s.mean));
-        line.push_back(Json(s.sd));
-        const double delta = s.mean - r.mean;
-        const double se = std::sqrt(s.sd * s.sd / static_cast<double>(s.n) +
-                                    (have_ref ? r.sd * r.sd / static_cast<double>(r.n) : 0.0));
-        line.push_back(have_ref ? Json(delta) : Json(nullptr));
-        line.push_back(have_ref && se > 0 ? number_or_null(delta / se) : Json(nullptr));
-      } else {
-        line.push_back(have ? Json(s.median) : Json(nullptr));
-        line.push_back(have && have_ref && r.median != 0 ? number_or_null(s.median / r.median)
-                                                         : Json(nullptr));
-      }
-    }
-    out.rows.push_back(std::move(line));
   }
   return out;
 }

@@ -22,3 +22,16 @@ tasks:
     sweep:
       dt: [0 s, 0.8 ns, 1.6 ns, 2.1 ns, 2.6 ns]
       orientation: [0, 1, 2, 3, 4, 5]
+  # a harder point (the fastest head-on impact of the grid): does the plain rule still hold? Three orientations
+  impact_head_on:
+    stage: impact
+    params:
+      carrier: {material: lactose, diameter: 100 um}
+      drug: {material: mannitol, diameter: 2 um}
+      shear_velocity: 20 m/s
+      velocity: 20 m/s
+      angle: 90 deg
+      stiffness: reduced
+    sweep:
+      dt: [0 s, 2.1 ns]
+      orientation: [0, 1, 2]

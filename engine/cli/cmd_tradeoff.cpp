@@ -14,7 +14,7 @@ namespace {
 
 struct TradeoffOptions {
   std::string view, by, reference, campaign, format = "table";
-  std::vector<std::string> responses, costs = {"cpu_s"}, where;
+  std::vector<std::string> group, responses, costs = {"cpu_s"}, where;
   bool all_campaigns = false;
 };
 
@@ -36,6 +36,11 @@ CommandRegistrar reg("tradeoff", 55, [](CLI::App& app, AppContext&) {
   auto store = add_store_option(sub);
   sub->add_option("view", o->view, "view name (e.g. impact)")->required();
   sub->add_option("--by", o->by, "the knob: the column whose values are compared (e.g. dt_s)")->required();
+  sub->add_option(
+         "--group", o->group,
+         "columns whose values make the points (e.g. velocity_m_s,angle_deg): each point is compared "
+         "on its own, against its own reference; comma-separated")
+      ->delimiter(',');
   sub->add_option("--responses", o->responses, "numeric columns to compare, comma-separated")
       ->delimiter(',')
       ->required();
@@ -62,12 +67,13 @@ CommandRegistrar reg("tradeoff", 55, [](CLI::App& app, AppContext&) {
       q.view = o->view;
       q.where = o->where;
       q.columns = {o->by};
-      for (const auto* list : {&o->responses, &o->costs})
+      for (const auto* list : {&o->group, &o->responses, &o->costs})
         for (const auto& c : *list)
           if (std::find(q.columns.begin(), q.columns.end(), c) == q.columns.end()) q.columns.push_back(c);
       q.campaign = scoped_campaign(*store, o->campaign, o->all_campaigns);
       store::TradeoffSpec spec;
       spec.by = o->by;
+      spec.group = o->group;
       spec.responses = o->responses;
       spec.costs = o->costs;
       if (!o->reference.empty()) spec.reference = reference_value(o->reference);

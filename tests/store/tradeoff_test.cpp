@@ -116,6 +116,51 @@ TEST(Tradeoff, NullsAreLeftOutAndZeroScatterGivesNoZ) {
   EXPECT_NEAR(t.rows[2][col(t, "ratio_c")].get<double>(), 1.0 / 3.0, 1e-15);
 }
 
+TEST(Tradeoff, EachPointAgainstItsOwnReference) {
+  // two points (v = 10 and v = 20), each with the knob at 1 and 2; the v = 20 point lacks knob 3
+  Table rows;
+  rows.columns = {"v", "k", "r", "c"};
+  rows.rows = {{Json(20), Json(1), Json(0.6), Json(8.0)},
+               {Json(10), Json(2), Json(0.3), Json(1.0)},
+               {Json(10), Json(1), Json(0.1), Json(2.0)},
+               {Json(20), Json(2), Json(0.5), Json(4.0)},
+               {Json(10), Json(3), Json(0.2), Json(0.5)}};
+  TradeoffSpec s;
+  s.by = "k";
+  s.group = {"v"};
+  s.responses = {"r"};
+  s.costs = {"c"};
+  const Table t = tradeoff_table(rows, s);
+  EXPECT_EQ(t.columns[0], "v");
+  EXPECT_EQ(t.columns[1], "k");
+  ASSERT_EQ(t.rows.size(), 5u);
+  // ordered by the point, then the knob; each point's first group is its reference
+  const double want[5][5] = {// v, k, reference, delta_r, ratio_c
+                             {10, 1, 1, 0.0, 1.0},
+                             {10, 2, 0, 0.2, 0.5},
+                             {10, 3, 0, 0.1, 0.25},
+                             {20, 1, 1, 0.0, 1.0},
+                             {20, 2, 0, -0.1, 0.5}};
+  for (std::size_t i = 0; i < 5; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(t.rows[i][col(t, "v")], want[i][0]);
+    EXPECT_EQ(t.rows[i][col(t, "k")], want[i][1]);
+    EXPECT_EQ(t.rows[i][col(t, "reference")], want[i][2]);
+    EXPECT_NEAR(t.rows[i][col(t, "delta_r")].get<double>(), want[i][3], 1e-15);
+    EXPECT_NEAR(t.rows[i][col(t, "ratio_c")].get<double>(), want[i][4], 1e-15);
+  }
+  // a reference that one point lacks: the error names the point
+  s.reference = Json(3);
+  try {
+    tradeoff_table(rows, s);
+    FAIL() << "v = 20 has no k = 3";
+  } catch (const QueryError& e) {
+    EXPECT_NE(std::string(e.what()).find("no group with k = 3 (within 1%) at v = 20; the groups are 1, 2"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Tradeoff, BadColumnsAreClearErrors) {
   auto expect_error = [](const TradeoffSpec& s, const std::string& what) {
     try {
