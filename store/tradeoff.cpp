@@ -44,13 +44,10 @@ Stats stats_of(std::vector<double> v) {
   return s;
 }
 
+// A statistic as a cell: NULL unless finite (an infinite input gives no number to compare, not "inf")
 Json number_or_null(double x) {
   return std::isfinite(x) ? Json(x) : Json(nullptr);
 }
-
-}  // namespace
-
-namespace {
 
 struct Group {
   std::size_t rows = 0;
@@ -145,7 +142,7 @@ Table tradeoff_table(const Table& rows, const TradeoffSpec& spec) {
 
   Table out;
   out.columns = spec.group;
-  for (const char* c : {"", "n", "reference"}) out.columns.push_back(*c ? c : spec.by);
+  out.columns.insert(out.columns.end(), {spec.by, "n", "reference"});
   for (const auto& r : spec.responses)
     for (const char* p : {"mean_", "sd_", "delta_", "z_"}) out.columns.push_back(p + r);
   for (const auto& c : spec.costs)
@@ -169,15 +166,15 @@ Table tradeoff_table(const Table& rows, const TradeoffSpec& spec) {
             line.insert(line.end(), 4, Json(nullptr));
             continue;
           }
-          line.push_back(Json(s.mean));
-          line.push_back(Json(s.sd));
+          line.push_back(number_or_null(s.mean));
+          line.push_back(number_or_null(s.sd));
           const double delta = s.mean - r.mean;
           const double se = std::sqrt(s.sd * s.sd / static_cast<double>(s.n) +
                                       (have_ref ? r.sd * r.sd / static_cast<double>(r.n) : 0.0));
-          line.push_back(have_ref ? Json(delta) : Json(nullptr));
+          line.push_back(have_ref ? number_or_null(delta) : Json(nullptr));
           line.push_back(have_ref && se > 0 ? number_or_null(delta / se) : Json(nullptr));
         } else {
-          line.push_back(have ? Json(s.median) : Json(nullptr));
+          line.push_back(have ? number_or_null(s.median) : Json(nullptr));
           line.push_back(have && have_ref && r.median != 0 ? number_or_null(s.median / r.median)
                                                            : Json(nullptr));
         }

@@ -32,7 +32,8 @@ struct TradeoffSpec {
 //                   delta_R (mean_R - the reference's), z_R (delta_R / its standard error
 //                   sqrt(sd^2/n + sd_ref^2/n_ref); null where that is 0),
 //   per cost C: median_C, ratio_C (median_C / the reference's; null if that is 0).
-// Null cells are left out of a column's statistics (a group with none has null statistics). QueryError for a
+// Null cells are left out of a column's statistics (a group with none has null statistics); a statistic
+// that is not finite (an infinite input) is null. QueryError for a
 // missing column, a non-numeric response or cost value, a row without a knob or group value, or a reference
 // that matches no group of some point (the point is named).
 Table tradeoff_table(const Table& rows, const TradeoffSpec& spec);

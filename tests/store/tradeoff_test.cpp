@@ -161,6 +161,25 @@ TEST(Tradeoff, EachPointAgainstItsOwnReference) {
   }
 }
 
+TEST(Tradeoff, AnInfiniteValueGivesNullStatisticsNotInf) {
+  Table rows;
+  rows.columns = {"k", "r", "c"};
+  rows.rows = {{Json(1), Json(0.5), Json(1.0)},
+               {Json(1), Json(0.7), Json(3.0)},
+               {Json(2), Json(HUGE_VAL), Json(2.0)},
+               {Json(2), Json(0.6), Json(HUGE_VAL)}};
+  TradeoffSpec s;
+  s.by = "k";
+  s.responses = {"r"};
+  s.costs = {"c"};
+  const Table t = tradeoff_table(rows, s);
+  ASSERT_EQ(t.rows.size(), 2u);
+  for (const char* c : {"mean_r", "sd_r", "delta_r", "z_r"}) EXPECT_TRUE(t.rows[1][col(t, c)].is_null()) << c;
+  EXPECT_TRUE(t.rows[1][col(t, "median_c")].is_null());  // the median of 2 and inf
+  EXPECT_TRUE(t.rows[1][col(t, "ratio_c")].is_null());
+  EXPECT_NEAR(t.rows[0][col(t, "mean_r")].get<double>(), 0.6, 1e-15);  // the finite group is untouched
+}
+
 TEST(Tradeoff, BadColumnsAreClearErrors) {
   auto expect_error = [](const TradeoffSpec& s, const std::string& what) {
     try {
