@@ -5,8 +5,8 @@
 # the others are fixed (above 1.28 ns the stage warns that they give fewer than 30 steps per contact). 2.1 ns is
 # the spec's plain rule, 0.1 x the Rayleigh time of the drug. The write-up is in docs/impact.md, "Time step".
 # Run:     dpiflow run workflows/impact-timestep.yaml -j 2
-# Results: dpiflow tradeoff impact -w workflows/impact-timestep.yaml --by dt_s \
-#            --responses fpf_loaded,rpf_loaded,dpf_loaded,fpf_aerosol --cost cpu_s,steps,end_time_s --reference 1.28e-9
+# Results: dpiflow tradeoff impact -w workflows/impact-timestep.yaml --group velocity_m_s,angle_deg --by dt_s \
+#            --responses fpf_loaded,rpf_loaded,dpf_loaded,fpf_aerosol --cost cpu_s,steps,end_time_s
 campaign: impact-timestep
 store: ../results/impact-timestep.sqlite
 tasks:

@@ -58,8 +58,8 @@ CommandRegistrar reg("tradeoff", 55, [](CLI::App& app, AppContext&) {
       "over the group), "
       "delta_R (against the reference group) and z_R (delta_R over its standard error: |z| below ~2 is "
       "within the replicates' scatter); per cost C median_C and ratio_C (against the reference).\n"
-      "Example: dpiflow tradeoff impact -w workflows/impact-timestep.yaml --by dt_s "
-      "--responses fpf_loaded,rpf_loaded,dpf_loaded --cost cpu_s,steps --reference 1.28e-9");
+      "Example: dpiflow tradeoff impact -w workflows/impact-timestep.yaml --group velocity_m_s,angle_deg "
+      "--by dt_s --responses fpf_loaded,rpf_loaded,dpf_loaded --cost cpu_s,steps");
   return std::function<int()>([o, store]() {
     return run_store_command([&]() {
       const auto fmt = store::parse_format(o->format);
