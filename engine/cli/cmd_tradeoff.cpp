@@ -55,9 +55,9 @@ CommandRegistrar reg("tradeoff", 55, [](CLI::App& app, AppContext&) {
   sub->add_option("--format", o->format, "table, csv or json")->capture_default_str();
   sub->footer(
       "Per point (--group) and knob value: n rows; per response R mean_R, sd_R (sample standard deviation "
-      "over the group), "
-      "delta_R (against the reference group) and z_R (delta_R over its standard error: |z| below ~2 is "
-      "within the replicates' scatter); per cost C median_C and ratio_C (against the reference).\n"
+      "over the group), delta_R (against the reference group) and z_R (delta_R over its standard error: |z| "
+      "below ~2 is within the replicates' scatter); per cost C median_C and ratio_C (against the "
+      "reference).\n"
       "Example: dpiflow tradeoff impact -w workflows/impact-timestep.yaml --group velocity_m_s,angle_deg "
       "--by dt_s --responses fpf_loaded,rpf_loaded,dpf_loaded --cost cpu_s,steps");
   return std::function<int()>([o, store]() {

@@ -157,10 +157,9 @@ class StoreTest : public ::testing::Test {
   StageRegistry registry;
 };
 
-// A store with two campaigns of the fake stage: "c" holds tasks 0-3 (velocity 5, 10, 15, 20 m/s; angle 0.5
-// rad
-// * i; diameters 100, 100, 70, 70 um; score 0.1 i, 3 series rows each), "other" task 50 (velocity 99, 100 um,
-// score 9). `tweak` may change the finished tasks before they are ingested.
+// A store with two campaigns of the fake stage: "c" holds tasks 0-3 (velocity 5, 10, 15, 20 m/s; angle
+// 0.5 i rad; diameters 100, 100, 70, 70 um; score 0.1 i, 3 series rows each), "other" task 50 (velocity 99,
+// 100 um, score 9). `tweak` may change the finished tasks before they are ingested.
 class TwoCampaignStoreTest : public StoreTest {
  protected:
   void SetUp() override { seed({}); }

@@ -27,11 +27,13 @@ std::size_t col(const Table& t, const std::string& name) {
   return 0;
 }
 
-TradeoffSpec spec() {
+// Knob `by`, one response, one cost.
+TradeoffSpec spec(const std::string& by = "dt", const std::string& response = "fpf",
+                  const std::string& cost = "cpu") {
   TradeoffSpec s;
-  s.by = "dt";
-  s.responses = {"fpf"};
-  s.costs = {"cpu"};
+  s.by = by;
+  s.responses = {response};
+  s.costs = {cost};
   return s;
 }
 
@@ -97,10 +99,7 @@ TEST(Tradeoff, NullsAreLeftOutAndZeroScatterGivesNoZ) {
                {Json(1), Json(nullptr), Json(4.0)},
                {Json(2), Json(0.7), Json(nullptr)},
                {Json(3), Json(nullptr), Json(1.0)}};
-  TradeoffSpec s;
-  s.by = "k";
-  s.responses = {"r"};
-  s.costs = {"c"};
+  TradeoffSpec s = spec("k", "r", "c");
   const Table t = tradeoff_table(rows, s);
   ASSERT_EQ(t.rows.size(), 3u);
   EXPECT_EQ(t.rows[0][col(t, "n")], 2);
@@ -125,11 +124,8 @@ TEST(Tradeoff, EachPointAgainstItsOwnReference) {
                {Json(10), Json(1), Json(0.1), Json(2.0)},
                {Json(20), Json(2), Json(0.5), Json(4.0)},
                {Json(10), Json(3), Json(0.2), Json(0.5)}};
-  TradeoffSpec s;
-  s.by = "k";
+  TradeoffSpec s = spec("k", "r", "c");
   s.group = {"v"};
-  s.responses = {"r"};
-  s.costs = {"c"};
   const Table t = tradeoff_table(rows, s);
   EXPECT_EQ(t.columns[0], "v");
   EXPECT_EQ(t.columns[1], "k");
@@ -168,10 +164,7 @@ TEST(Tradeoff, AnInfiniteValueGivesNullStatisticsNotInf) {
                {Json(1), Json(0.7), Json(3.0)},
                {Json(2), Json(HUGE_VAL), Json(2.0)},
                {Json(2), Json(0.6), Json(HUGE_VAL)}};
-  TradeoffSpec s;
-  s.by = "k";
-  s.responses = {"r"};
-  s.costs = {"c"};
+  TradeoffSpec s = spec("k", "r", "c");
   const Table t = tradeoff_table(rows, s);
   ASSERT_EQ(t.rows.size(), 2u);
   for (const char* c : {"mean_r", "sd_r", "delta_r", "z_r"}) EXPECT_TRUE(t.rows[1][col(t, c)].is_null()) << c;
@@ -212,11 +205,7 @@ TEST_F(TradeoffStore, AViewGroupedByAParameterOfOneCampaign) {
   q.view = "fake";
   q.columns = {"carrier_diameter_um", "score", "wall_s"};
   q.campaign = "c";
-  TradeoffSpec s;
-  s.by = "carrier_diameter_um";
-  s.responses = {"score"};
-  s.costs = {"wall_s"};
-  const Table t = tradeoff_table(r.query(q), s);
+  const Table t = tradeoff_table(r.query(q), spec("carrier_diameter_um", "score", "wall_s"));
   ASSERT_EQ(t.rows.size(), 2u);  // 70 and 100 um; the other campaign's 100 um task (score 9) is not in it
   EXPECT_NEAR(t.rows[0][0].get<double>(), 70.0, 1e-9);
   EXPECT_EQ(t.rows[0][col(t, "n")], 2);
