@@ -73,6 +73,13 @@ template <unsigned F, bool Wall>
       const double vr1 = vi[1] - vj[1] - (s2 * n[0] - s0 * n[2]);
       const double vr2 = vi[2] - vj[2] - (s0 * n[1] - s1 * n[0]);
       const double vn = vr0 * n[0] + vr1 * n[1] + vr2 * n[2];
+      if (lc.watch_approach) {
+        // adaptive step (system.hpp): the speed this contact's relative normal motion and stored Hertz energy
+        // add up to, which an elastic contact keeps throughout: (1/2) m* v^2 = (1/2) m* v_n^2 + U, U = (2/5)
+        // |F_cn| delta (v_n: the spin terms have no part along n)
+        const double u = 0.8 * c.load * c.delta * inv_m;
+        om.approach2 = std::max(om.approach2, vn * vn + ((F & kJkr) != 0 ? std::max(0.0, u) : u));
+      }
       if constexpr ((F & kDamping) != 0) effects::damping(c, memo.damping, vn);
       if constexpr ((F & kMindlin) != 0) {
         const double vt[3] = {vr0 - vn * n[0], vr1 - vn * n[1], vr2 - vn * n[2]};
@@ -95,6 +102,11 @@ template <unsigned F, bool Wall>
         lg->peak_force = std::max(lg->peak_force, std::abs(c.fn));
       }
     } else {
+      if (lc.watch_approach) {  // adaptive step: the normal approach speed of a pair apart
+        const double* vi = P.v[ui].data();
+        const double a = (vj[0] - vi[0]) * n[0] + (vj[1] - vi[1]) * n[1] + (vj[2] - vi[2]) * n[2];
+        if (a > 0) om.approach2 = std::max(om.approach2, a * a);
+      }
       if constexpr ((F & (kMindlin | kLog | kJkr)) != 0)
         if (h.live) release(h, lg, i, j);
     }
@@ -159,8 +171,8 @@ void System::compute_forces() {
   const double* x = P.x.data()->data();
   const double* rad = P.radius.data();
   PairMemo memo;  // reset before each loop below: the wall loop computes other constants from the same key
-  const LoopConstants lc{options.h_cut, options.h_min, dt_};
-  OverlapMax om{max_overlap_ratio_, overlap_i_, overlap_j_};
+  const LoopConstants lc{options.h_cut, options.h_min, dt_, adaptive()};
+  OverlapMax om{max_overlap_ratio_, overlap_i_, overlap_j_, 0.0};
   // small-small pairs from the Verlet list, in two passes: a lean one over every listed pair that keeps those
   // in range (and releases the histories of those that left it), then the contacts
   {
@@ -290,6 +302,7 @@ void System::compute_forces() {
   max_overlap_ratio_ = om.ratio;
   overlap_i_ = om.i;
   overlap_j_ = om.j;
+  approach_ = root(om.approach2);
   for (auto& b : body_) b->apply(P, time_);
   if (!to_embed_.empty()) {
     for (int i : to_embed_) embed(static_cast<std::size_t>(i));

@@ -1,9 +1,11 @@
 #include "stages/dem/system.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 #include "engine/core/registry.hpp"
@@ -130,6 +132,15 @@ void System::init(double dt) {
         range_ = std::max(range_, 1.01 * 0.75 * p.jkr_c * std::cbrt(rc / 4));
       }
   }
+  if (adaptive()) {
+    const auto& a = options.adaptive;
+    if (!(a.hertz_coefficient > 0) || !(a.steps_per_contact > 0) || !(a.growth >= 1) || !(a.lookahead >= 0))
+      throw StageError(
+          "adaptive time step: hertz_coefficient and steps_per_contact must be positive, growth "
+          ">= 1 and lookahead >= 0");
+    // non-touching pairs within the lookahead go through the kernel, so that their approach is seen
+    range_ = std::max(range_, a.lookahead > 0 ? a.lookahead : 0.1 * rmin);
+  }
   small_.clear();
   large_.clear();
   for (std::size_t i = 0; i < n; ++i)
@@ -148,6 +159,7 @@ void System::init(double dt) {
   large_log_.assign(large_.size(), std::vector<ContactLogState>(nlog));
   wall_log_.assign(walls_.size(), std::vector<ContactLogState>(nlog));
   stats_ = RunStats{};
+  stats_.dt_min = stats_.dt_max = dt_;
   log_.clear();
   max_overlap_ratio_ = 0;
   through_wall_ = -1;
@@ -232,28 +244,43 @@ void System::step() {
   time_ += dt_;
   if (list_.needs_rebuild(P)) list_.build(P, small_);
   compute_forces_dispatch();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = hdt * im[i], b = hdt * ii[i];
-    double* vi = v + 3 * i;
-    double* wi = w + 3 * i;
-    const double* fi = f + 3 * i;
-    const double* ti = t + 3 * i;
-    vi[0] += a * fi[0];
-    vi[1] += a * fi[1];
-    vi[2] += a * fi[2];
-    wi[0] += b * ti[0];
-    wi[1] += b * ti[1];
-    wi[2] += b * ti[2];
-  }
+  // the second half-kick; with the adaptive step it also finds the largest speed (adapt_step)
+  auto kick = [&](auto track) {
+    double v2 = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = hdt * im[i], b = hdt * ii[i];
+      double* vi = v + 3 * i;
+      double* wi = w + 3 * i;
+      const double* fi = f + 3 * i;
+      const double* ti = t + 3 * i;
+      const double v0 = vi[0] + a * fi[0], v1 = vi[1] + a * fi[1], v2i = vi[2] + a * fi[2];
+      vi[0] = v0;
+      vi[1] = v1;
+      vi[2] = v2i;
+      wi[0] += b * ti[0];
+      wi[1] += b * ti[1];
+      wi[2] += b * ti[2];
+      if constexpr (decltype(track)::value) v2 = std::max(v2, v0 * v0 + v1 * v1 + v2i * v2i);
+    }
+    return v2;
+  };
+  const double v2max = adaptive() ? kick(std::true_type{}) : kick(std::false_type{});
+  double v_max = root(v2max);
   if (global_damping_ > 0) {
     const double k = std::exp(-global_damping_ * dt_);
     for (std::size_t i = 0; i < n; ++i) {
       P.v[i] *= k;
       P.w[i] *= k;
     }
+    v_max *= k;
   }
   ++stats_.steps;
   stats_.particle_steps += static_cast<double>(n);
+  if (adaptive()) {
+    stats_.dt_min = std::min(stats_.dt_min, dt);
+    stats_.dt_max = std::max(stats_.dt_max, dt);
+    adapt_step(v_max);
+  }
   stats_.rebuilds = list_.builds();
   if (options.guard_interval > 0 && stats_.steps % options.guard_interval == 0) guard();
 }
@@ -263,6 +290,20 @@ void System::run(long steps, const std::function<bool(const System&)>& every_ste
     step();
     if (every_step && !every_step(*this)) break;
   }
+}
+
+void System::adapt_step(double v_max) {
+  const auto& a = options.adaptive;
+  double dt = a.cap;
+  if (approach_ > 0) dt = std::min(dt, a.hertz_coefficient * std::pow(approach_, -0.2) / a.steps_per_contact);
+  if (v_max > 0) dt = std::min(dt, range_ / (2 * v_max));
+  dt = std::min(dt, a.growth * dt_);
+  // a non-finite speed leaves the step alone: the guard reports the particle
+  if (dt > 0 && std::isfinite(dt)) dt_ = dt;
+}
+
+void System::run_until(double t_end) {
+  while (time_ < t_end - 0.5 * dt_) step();
 }
 
 void System::guard() const {
@@ -294,6 +335,23 @@ void System::guard() const {
                      " s: its centre is behind the surface; reduce the time step or stiffen the contact");
   }
   if (max_overlap_ratio_ > options.overlap_limit) {
+    // a small particle pressed by a large body into a wall: say so (the same cause as a pinch through the
+    // wall)
+    if (overlap_j_ >= 0) {
+      const auto a = static_cast<std::size_t>(overlap_i_), b = static_cast<std::size_t>(overlap_j_);
+      const std::size_t i = P.radius[a] <= P.radius[b] ? a : b, L = i == a ? b : a;
+      WallContact wc;
+      const bool large = std::find(large_.begin(), large_.end(), static_cast<int>(L)) != large_.end();
+      for (std::size_t w = 0; large && w < walls_.size(); ++w)
+        if (walls_[w].surface->nearest(P.x[i], P.radius[i], 0.0, time_, wc) && wc.gap < 0)
+          throw StageError("guard: particle " + std::to_string(i) + " (radius " + fmt(P.radius[i]) +
+                           " m) is pinched between body " + std::to_string(L) + " (radius " +
+                           fmt(P.radius[L]) + " m) and wall '" + walls_[w].name + "' at t <= " + fmt(time_) +
+                           " s: its overlap with the body reached " + fmt(max_overlap_ratio_) +
+                           " of its radius (limit " + fmt(options.overlap_limit) +
+                           "); the large body sinks deeper into the wall than the small one is thick; use a "
+                           "stiffer (physical) modulus or a lower impact velocity");
+    }
     std::string other = overlap_j_ < 0
                             ? "wall '" + walls_[static_cast<std::size_t>(-1 - overlap_j_)].name + "'"
                             : "particle " + std::to_string(overlap_j_);

@@ -28,6 +28,24 @@ struct WallEntry {
   std::string name;
 };
 
+// Adaptive time step [choice] (docs/physics-stage1.md section 4: the Hertz criterion re-applied every step
+// instead of once at the largest expected speed). Off while cap = 0. After each step:
+//   dt = min(cap, t_c(v) / steps_per_contact, range / (2 max_i |v_i|), growth x dt)
+// with t_c(v) = hertz_coefficient v^(-1/5) the shortest Hertz contact time at v, the largest speed of
+// approach among the pairs the force loop evaluated: for a pair apart (within the interaction range, which
+// is at least `lookahead` in this mode) its normal approach speed; for a pair in contact the speed it hit
+// with, as far as an elastic contact keeps it: v^2 = v_n^2 + 2 U / m* (U the Hertz energy stored), so the
+// step does not grow while a contact is being compressed. The third term keeps a pair beyond the range from
+// reaching contact unseen within one step (walls are taken to be at rest). Velocity Verlet, with the step
+// changed between steps.
+struct AdaptiveStep {
+  double cap = 0;                // largest step, s (e.g. 0.1 x the Rayleigh time); 0 = adaptive off
+  double hertz_coefficient = 0;  // t_c at 1 m/s, s: t_c(v) = hertz_coefficient v^(-1/5) (timestep.hpp)
+  double steps_per_contact = 30;
+  double growth = 1.05;  // largest increase per step [choice]
+  double lookahead = 0;  // m; 0 = 0.05 x the smallest diameter [choice]
+};
+
 struct SystemOptions {
   double h_min = 0.4e-9;       // vdW minimum separation, m [choice]
   double h_cut = 100e-9;       // vdW cut-off, m [choice]
@@ -42,12 +60,14 @@ struct SystemOptions {
   int guard_interval = 100;        // steps between guard checks
   double energy_tolerance = 0.01;  // guard: allowed energy growth / energy scale, conservative scenes only
   BodyForceOptions body;           // gravity vector, flow, drag model
+  AdaptiveStep adaptive;           // off by default: the step given to init() throughout
 };
 
 struct RunStats {
   long steps = 0;
   long rebuilds = 0;
   double particle_steps = 0;
+  double dt_min = 0, dt_max = 0;  // the smallest and largest step taken (the fixed step when not adaptive)
 };
 
 class System {
@@ -74,9 +94,15 @@ class System {
   void init(double dt);
   void step();
   void run(long steps, const std::function<bool(const System&)>& every_step = {});
+  // Steps until time() is within half a step of t_end (with a fixed step: round((t_end - time()) / dt)
+  // steps).
+  void run_until(double t_end);
 
   double time() const { return time_; }
-  double dt() const { return dt_; }
+  double dt() const { return dt_; }  // the next step's (adaptive: changes after every step)
+  bool adaptive() const { return options.adaptive.cap > 0; }
+  // The largest speed of approach among the pairs of the last force evaluation (adaptive step only).
+  double largest_approach() const { return approach_; }
   const RunStats& stats() const { return stats_; }
   bool conservative() const;  // no dissipative effect: the energy guard is armed
   // Total energy (kinetic + Hertz + vdW + conservative body forces); meaningful for conservative scenes.
@@ -105,6 +131,7 @@ class System {
   void compute_forces_dispatch();
   void release(ContactHistory& h, ContactLogState* lg, int i, int j);
   void embed(std::size_t i);
+  void adapt_step(double v_max);  // v_max: the largest particle speed after this step
   template <unsigned F, bool Wall>
   void interact(int i, int j, const double* n, double gap, double rj, const double* vj, const double* wj,
                 double inv_mj, double inv_ij, int mat_j, ContactHistory& h, ContactLogState* lg,
@@ -128,6 +155,7 @@ class System {
   bool pinch_on_ = false;
   void (System::*force_fn_)() = nullptr;
   double time_ = 0, dt_ = 0, range_ = 0, global_damping_ = 0;
+  double approach_ = 0;  // adaptive step: the force loop's largest approach speed, m/s
   RunStats stats_;
   // guard state, updated by the force loop
   double max_overlap_ratio_ = 0;

@@ -47,6 +47,7 @@ TimeStep choose_time_step(System& s, double v_rel_max, double factor, double fix
       ts.t_contact = std::min(ts.t_contact, hertz_impact(p.e_star, ra, mass_a, v).contact_time);
     }
   }
+  ts.hertz_coefficient = ts.t_contact * std::pow(v, 0.2);
   const double dt_r = factor * ts.dt_rayleigh;
   const double dt_h = ts.t_contact / steps_per_contact;
   auto sci = [](double x) {

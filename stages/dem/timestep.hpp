@@ -23,6 +23,8 @@ struct TimeStep {
   double dt = 0;
   double dt_rayleigh = 0;  // of the smallest particle
   double t_contact = 0;    // shortest Hertz contact time over the particle classes and walls
+  // the same at 1 m/s: t_c(v) = hertz_coefficient v^(-1/5) (the adaptive step, system.hpp, re-applies it)
+  double hertz_coefficient = 0;
   std::string limited_by;  // "rayleigh" | "hertz" | "fixed"
   std::vector<std::string> warnings;
 };

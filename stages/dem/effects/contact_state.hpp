@@ -75,10 +75,12 @@ struct PairMemo {
 // maximum written back once.
 struct LoopConstants {
   double h_cut = 0, h_min = 0, dt = 0;
+  bool watch_approach = false;  // adaptive step: track the largest normal approach speed
 };
 struct OverlapMax {
   double ratio = 0;  // largest overlap / smaller radius so far
   int i = -1, j = 0;
+  double approach2 = 0;  // adaptive step: the largest squared speed of approach so far, m^2/s^2
 };
 struct ContactState {
   const PairParams* p = nullptr;
