@@ -177,6 +177,15 @@ std::vector<ParamSpec> dem_scene_param_specs() {
   f.min = 1e-3;
   f.max = 1;
   v.push_back(f);
+  v.push_back(spec("dt_rule", ParamType::String, "", "", "launch",
+                   "derived step (dt = 0): launch = once, at expected_speed; adaptive = after every step, at "
+                   "the largest speed of approach among the pairs in range (docs/impact.md, \"Time step\")"));
+  v.back().choices = {"launch", "adaptive"};
+  auto spc = spec("steps_per_contact", ParamType::Number, "", "", 30.0,
+                  "the derived step gives at least this many steps per Hertz contact time");
+  spc.min = 1;
+  spc.max = 1e6;
+  v.push_back(spc);
   v.push_back(spec("h_min", ParamType::Number, "m", "nm", 0.4e-9, "vdW minimum separation"));
   v.push_back(spec("h_cut", ParamType::Number, "m", "nm", 100e-9, "vdW cut-off"));
   v.push_back(
@@ -335,10 +344,16 @@ void build_dem_scene(const Json& p, dem::System& s, double* dt, std::vector<std:
   double vmax = p.value("expected_speed", 0.0);
   if (vmax <= 0)
     for (std::size_t i = 0; i < s.particles.size(); ++i) vmax = std::max(vmax, 2 * s.particles.v[i].norm());
+  const double spc = p.value("steps_per_contact", 30.0);
   const auto ts =
-      dem::choose_time_step(s, std::max(vmax, 0.1), p.value("dt_factor", 0.1), p.value("dt", 0.0));
+      dem::choose_time_step(s, std::max(vmax, 0.1), p.value("dt_factor", 0.1), p.value("dt", 0.0), spc);
   if (warnings) *warnings = ts.warnings;
   *dt = ts.dt;
+  if (p.value("dt_rule", std::string("launch")) == "adaptive" && p.value("dt", 0.0) <= 0) {
+    s.options.adaptive.cap = p.value("dt_factor", 0.1) * ts.dt_rayleigh;
+    s.options.adaptive.hertz_coefficient = ts.hertz_coefficient;
+    s.options.adaptive.steps_per_contact = spc;
+  }
 }
 
 StageOutput run_dem_scene(const StageInput& in, StageContext& ctx) {
@@ -368,7 +383,18 @@ StageOutput run_dem_scene(const StageInput& in, StageContext& ctx) {
   };
   if (vtk_every) snapshot();
   const long chunk = std::max(1L, steps / 100);
-  for (long done = 0; done < steps;) {
+  if (s.adaptive()) {  // the step changes: snapshots and progress by time
+    const double duration = p.at("duration").get<double>();
+    const double every = vtk_dt > 0 ? vtk_dt : duration / 100;
+    for (long k = 1; s.time() < duration - 0.5 * s.dt(); ++k) {
+      const double target = std::min(static_cast<double>(k) * every, duration);
+      s.run_until(target);
+      if (vtk_dt > 0 && target == static_cast<double>(k) * every) snapshot();
+      if (ctx.cancelled()) throw StageError("dem: cancelled");
+      ctx.progress(std::min(1.0, s.time() / duration), "dem");
+    }
+  }
+  for (long done = 0; !s.adaptive() && done < steps;) {
     const long n =
         vtk_every ? std::min(vtk_every - done % vtk_every, steps - done) : std::min(chunk, steps - done);
     s.run(n);
@@ -379,14 +405,17 @@ StageOutput run_dem_scene(const StageInput& in, StageContext& ctx) {
   }
   s.guard();
   s.close_contact_log();
-  out.result = {{"steps", s.stats().steps},
-                {"dt_s", dt},
-                {"time_s", s.time()},
-                {"particles", s.particles.size()},
-                {"contacts", s.contact_log().size()},
-                {"snapshots", snap},
-                {"kinetic_energy_j", s.particles.kinetic_energy()},
-                {"rebuilds", s.stats().rebuilds}};
+  out.result = {
+      {"steps", s.stats().steps},
+      {"dt_s", s.adaptive() && s.stats().steps > 0 ? s.time() / static_cast<double>(s.stats().steps) : dt},
+      {"dt_min_s", s.stats().dt_min},
+      {"dt_max_s", s.stats().dt_max},
+      {"time_s", s.time()},
+      {"particles", s.particles.size()},
+      {"contacts", s.contact_log().size()},
+      {"snapshots", snap},
+      {"kinetic_energy_j", s.particles.kinetic_energy()},
+      {"rebuilds", s.stats().rebuilds}};
   if (final_state) {
     Rows r;
     r.columns = {"id",     "x_m",      "y_m",      "z_m",      "vx_m_s",    "vy_m_s",

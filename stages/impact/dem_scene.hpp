@@ -6,7 +6,8 @@
 //   walls:     [{type: plane, point: [..], normal: [..], material}]
 //   flow:      {type: uniform | linear_shear, velocity: [..], thickness}      (for drag)
 //   effects:   [hertz, damping, ...];  gravity: [gx, gy, gz];  duration;  dt (0 = derived);  dt_factor;
-//   h_min; h_cut; expected_speed (for the Hertz time-step check; 0 = the largest initial speed)
+//   dt_rule (launch | adaptive); steps_per_contact (30); h_min; h_cut; expected_speed (for the Hertz
+//   time-step check; 0 = the largest initial speed)
 //   outputs:   {final_state: true, contacts: true, vtk_interval: 0, vtk_format: legacy | vtp}
 #pragma once
 #include <string>

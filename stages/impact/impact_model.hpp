@@ -57,6 +57,7 @@ struct ImpactConfig {
   std::string drag_model = "di_felice";
   bool cunningham = false;
   double dt_factor = 0.1, dt_fixed = 0;
+  std::string dt_rule = "adaptive";  // adaptive | launch (docs/impact.md, "Time step")
   double end_window = 0.1e-3, max_time = 2e-3, sample_interval = 1e-6;
   double h_link = 0.4e-9, link_hysteresis = 1e-9;
   double fine_size = 5e-6;
@@ -81,7 +82,8 @@ struct ImpactOutcome {
   double rpf = 0, dpf = 0, af = 0, fpf_aerosol = 0, fpf_loaded = 0;
   std::vector<Fragment> fragments;
   std::vector<SeriesPoint> series;
-  double dt = 0, end_time = 0, first_contact = -1;
+  double dt = 0, end_time = 0, first_contact = -1;  // dt: the step (adaptive: the mean, end_time / steps)
+  double dt_min = 0, dt_max = 0;                    // the smallest and largest step taken
   long steps = 0;
   double particle_steps = 0;
   long rebuilds = 0;

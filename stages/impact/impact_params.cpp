@@ -170,6 +170,10 @@ std::vector<ParamSpec> impact_param_specs() {
   v.push_back(cun);
   v.push_back(
       num("dt", "s", "ns", 0.0, 0.0, 1e-6, "fixed time step; 0 = derived (Rayleigh and Hertz criteria)"));
+  v.push_back(text("dt_rule", "adaptive", {"adaptive", "launch"},
+                   "derived step (dt = 0): adaptive = after every step, 30 steps per Hertz contact at the "
+                   "largest speed of approach among the pairs in range, capped at dt_factor x the Rayleigh "
+                   "time; launch = once, at the impact speed [choice]"));
   v.push_back(num("end_window", "s", "us", 0.1e-3, 1e-6, 10e-3,
                   "stop when no drug changed class for this long after first contact [seed]"));
   v.push_back(num("max_time", "s", "us", 2e-3, 1e-6, 0.1, "hard cap of simulated time [choice]"));
@@ -243,6 +247,8 @@ ImpactConfig impact_config(const Json& p) {
   c.cunningham = cu.is_boolean() && cu.get<bool>();
   c.dt_factor = num_param(p, "dt_factor", 0.1);
   c.dt_fixed = num_param(p, "dt", 0);
+  const Json dr = at(p, "dt_rule");
+  if (dr.is_string()) c.dt_rule = dr.get<std::string>();
   c.end_window = num_param(p, "end_window", 0.1e-3);
   c.max_time = num_param(p, "max_time", 2e-3);
   c.sample_interval = num_param(p, "sample_interval", 1e-6);

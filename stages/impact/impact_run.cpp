@@ -73,21 +73,27 @@ ImpactOutcome run_impact(const ImpactConfig& cfg, const CoatedState& coated, Sta
   s.add_wall(std::make_shared<dem::PlaneWall>(Vec3::Zero(), Vec3::UnitZ()), mw, "wall");
   const auto ts = dem::choose_time_step(s, cfg.velocity, cfg.dt_factor, cfg.dt_fixed);
   out.warnings = ts.warnings;
-  s.init(ts.dt);
-  out.dt = ts.dt;
+  const bool adaptive = cfg.dt_rule == "adaptive" && cfg.dt_fixed <= 0;
+  if (adaptive) {
+    s.options.adaptive.cap = cfg.dt_factor * ts.dt_rayleigh;
+    s.options.adaptive.hertz_coefficient = ts.hertz_coefficient;
+  }
+  s.init(ts.dt);  // adaptive: the launch step (at the impact speed) is the first
   out.drug_count = static_cast<int>(drugs.size());
 
   dem::Classifier classifier(0, drugs, cfg.h_link, cfg.link_hysteresis);
+  // classification every sample_interval (a whole number of steps when the step is fixed), up to max_time
   const long sample_steps = std::max(1L, std::lround(cfg.sample_interval / ts.dt));
-  const long max_steps = static_cast<long>(std::ceil(cfg.max_time / ts.dt));
+  const double interval = adaptive ? cfg.sample_interval : static_cast<double>(sample_steps) * ts.dt;
+  const double t_cap = adaptive ? cfg.max_time : std::ceil(cfg.max_time / ts.dt) * ts.dt;
   const double n = std::max(1, out.drug_count);
   dem::Classification c = classifier.classify(s);
   std::vector<dem::DrugClass> prev = c.cls;
   out.series.push_back({0.0, c.n_residue / n, c.n_deposited / n, c.n_airborne / n});
   double last_change = -1;
   out.end_reason = "max_time";
-  while (s.stats().steps < max_steps) {
-    s.run(std::min(sample_steps, max_steps - s.stats().steps));
+  for (long k = 1; s.time() < t_cap - 0.5 * s.dt(); ++k) {
+    s.run_until(std::min(static_cast<double>(k) * interval, t_cap));
     if (ctx && ctx->cancelled()) throw StageError("impact: cancelled");
     const double t = s.time();
     if (out.first_contact < 0) {
@@ -113,6 +119,9 @@ ImpactOutcome run_impact(const ImpactConfig& cfg, const CoatedState& coated, Sta
   s.guard();
   out.end_time = s.time();
   out.steps = s.stats().steps;
+  out.dt = adaptive && out.steps > 0 ? out.end_time / static_cast<double>(out.steps) : ts.dt;
+  out.dt_min = s.stats().dt_min;
+  out.dt_max = s.stats().dt_max;
   out.particle_steps = s.stats().particle_steps;
   out.rebuilds = s.stats().rebuilds;
   out.embedded = s.embedded_count();

@@ -22,7 +22,10 @@ std::vector<ViewParamColumn> impact_view_params() {
           {"velocity_m_s", "velocity", 1.0},
           {"angle_deg", "angle", 180.0 / std::numbers::pi},
           {"orientation", "orientation", 1.0},
-          {"shear_velocity_m_s", "shear_velocity", 1.0}};
+          {"shear_velocity_m_s", "shear_velocity", 1.0},
+          {"stiffness", "stiffness", 1.0},
+          {"dt_rule", "dt_rule", 1.0},
+          {"link_hysteresis_nm", "link_hysteresis", 1e9}};
 }
 
 StageOutput run_coating(const StageInput& in, StageContext& ctx) {
@@ -66,6 +69,8 @@ StageOutput run_impact_stage(const StageInput& in, StageContext& ctx) {
   r["drug_count"] = o.drug_count;
   r["n_fragments"] = o.fragments.size();
   r["dt_s"] = o.dt;
+  r["dt_min_s"] = o.dt_min;
+  r["dt_max_s"] = o.dt_max;
   r["steps"] = o.steps;
   r["particle_steps"] = o.particle_steps;
   r["rebuilds"] = o.rebuilds;
@@ -74,11 +79,13 @@ StageOutput run_impact_stage(const StageInput& in, StageContext& ctx) {
   r["first_contact_s"] = o.first_contact;
   r["end_reason"] = o.end_reason;
   Rows res;
-  res.columns = {"aerosol_fraction", "fpf_aerosol",     "fpf_loaded", "rpf_loaded",    "dpf_loaded",
-                 "drug_count",       "n_fragments",     "dt_s",       "steps",         "particle_steps",
-                 "end_time_s",       "first_contact_s", "end_reason", "embedded_count"};
+  res.columns = {"aerosol_fraction", "fpf_aerosol",     "fpf_loaded", "rpf_loaded",     "dpf_loaded",
+                 "drug_count",       "n_fragments",     "dt_s",       "steps",          "particle_steps",
+                 "end_time_s",       "first_contact_s", "end_reason", "embedded_count", "dt_min_s",
+                 "dt_max_s"};
   res.data.push_back({o.af, o.fpf_aerosol, o.fpf_loaded, o.rpf, o.dpf, o.drug_count, o.fragments.size(), o.dt,
-                      o.steps, o.particle_steps, o.end_time, o.first_contact, o.end_reason, o.embedded});
+                      o.steps, o.particle_steps, o.end_time, o.first_contact, o.end_reason, o.embedded,
+                      o.dt_min, o.dt_max});
   out.tables["impact_result"] = std::move(res);
   Rows fr;
   fr.columns = {"n", "d_v_um", "d_a_um", "fine_dv", "fine_da"};
@@ -109,7 +116,7 @@ StageSpec coating_stage() {
 StageSpec impact_stage() {
   StageSpec s;
   s.name = "impact";
-  s.version = "2";  // 2: pinch rule
+  s.version = "3";  // 2: pinch rule; 3: adaptive time step by default (dt_rule)
   s.doc = "stage I: a drug-coated carrier hits a wall; residue, deposited and airborne (fine) drug fractions";
   s.params = impact_param_specs();
   s.presets = Json{{"materials", material_presets()}};
@@ -122,13 +129,16 @@ StageSpec impact_stage() {
         col("dpf_loaded", ColumnType::Real, "drug deposited on the wall / loaded"),
         col("drug_count", ColumnType::Integer, "drug particles loaded"),
         col("n_fragments", ColumnType::Integer, "airborne fragments"),
-        col("dt_s", ColumnType::Real, "time step used"), col("steps", ColumnType::Integer, "time steps"),
+        col("dt_s", ColumnType::Real, "time step used (dt_rule adaptive: the mean, end_time_s / steps)"),
+        col("steps", ColumnType::Integer, "time steps"),
         col("particle_steps", ColumnType::Real, "particles x steps"),
         col("end_time_s", ColumnType::Real, "simulated time at the end"),
         col("first_contact_s", ColumnType::Real, "time of first wall contact (-1 = none)"),
         col("end_reason", ColumnType::Text, "stable | max_time"),
         col("embedded_count", ColumnType::Integer,
-            "drugs pressed into the wall by the carrier (pinch rule), counted as deposited")},
+            "drugs pressed into the wall by the carrier (pinch rule), counted as deposited"),
+        col("dt_min_s", ColumnType::Real, "smallest time step taken"),
+        col("dt_max_s", ColumnType::Real, "largest time step taken")},
        "one row per impact"},
       {"impact_fragment",
        {col("n", ColumnType::Integer, "primary drug particles in the fragment"),

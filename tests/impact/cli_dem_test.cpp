@@ -78,6 +78,40 @@ TEST(DemCli, HertzDropMatchesTheClosedForms) {
   EXPECT_NEAR(std::stod(p[6]), 1.0, 0.005) << "rebound speed of an elastic impact";
 }
 
+// The same drop with the adaptive step (no dt given): the step is re-derived after every step, 300 per
+// Hertz contact at the speed of approach, and reported as the mean with its range.
+TEST(DemCli, AdaptiveStepDropMatchesTheClosedForms) {
+  fs::remove_all(scratch_dir());
+  std::string scene = kScene;
+  scene.replace(scene.find("dt: 20 ns"), 9, "dt_rule: adaptive\nsteps_per_contact: 300");
+  write("scene.yaml", scene);
+  const CliResult r = dpiflow_line("dem scene.yaml --out res");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const double e_star = 1e8 / (2 * (1 - 0.09)), radius = 50e-6, v = 1;
+  const double m = 2500 * 4.0 / 3.0 * std::numbers::pi * std::pow(radius, 3);
+  const double delta = std::pow(15 * m * v * v / (16 * e_star * std::sqrt(radius)), 0.4);
+  const double tc = 2.868 * std::pow(m * m / (radius * e_star * e_star * v), 0.2);
+  const auto c = row1(scratch_dir() / "res" / "dem_contact_row.csv");
+  ASSERT_EQ(c.size(), 8u);
+  EXPECT_NEAR(std::stod(c[5]) / tc, 1.0, 0.01) << "contact duration";
+  EXPECT_NEAR(std::stod(c[6]) / delta, 1.0, 0.01) << "peak overlap";
+  const auto p = row1(scratch_dir() / "res" / "dem_particle_row.csv");
+  ASSERT_GE(p.size(), 7u);
+  EXPECT_NEAR(std::stod(p[6]), 1.0, 0.005) << "rebound speed of an elastic impact";
+  const std::string res = slurp_file((scratch_dir() / "res" / "result.json").string());
+  const auto num = [&](const std::string& key) {
+    const auto at = res.find("\"" + key + "\":");
+    EXPECT_NE(at, std::string::npos) << key << " in " << res;
+    return at == std::string::npos ? 0.0 : std::stod(res.substr(at + key.size() + 3));
+  };
+  // at least 300 steps per contact (the criterion takes the shortest contact time of the scene's pairs,
+  // here sphere-sphere, 2^(-1/5) of the sphere-wall one), far larger steps apart
+  EXPECT_LE(num("dt_min_s"), tc / 300);
+  EXPECT_GT(num("dt_min_s"), 0.5 * tc / 300);
+  EXPECT_GT(num("dt_max_s"), 5 * tc / 300);
+  EXPECT_NEAR(num("dt_s"), num("time_s") / num("steps"), 1e-9 * num("dt_s"));
+}
+
 TEST(DemCli, BadSceneNamesLineKeyAndHint) {
   std::string bad = kScene;
   bad.replace(bad.find("[hertz]"), 7, "[hertz, vdv]");

@@ -39,9 +39,11 @@ TEST(HardCases, PhysicalModulusWithDerivedStep) {
   p["stiffness"] = "physical";
   p["end_window"] = 3e-6;
   p["max_time"] = 30e-6;
+  p["dt_rule"] = "launch";
   const auto o = run(p);
   expect_consistent(o);
-  // the derived step resolves the stiffest pair: 0.1 of the drug's Rayleigh time (3.60 ns at 3.45 GPa)
+  // the step derived at launch resolves the stiffest pair: 0.1 of the drug's Rayleigh time (3.60 ns at 3.45
+  // GPa)
   EXPECT_NEAR(o.dt, 0.36e-9, 0.01e-9);
 }
 
@@ -88,6 +90,43 @@ TEST(HardCases, FiftyMetresPerSecond) {
   expect_consistent(o);
   EXPECT_GT(o.first_contact, 0);
   EXPECT_GT(o.embedded, 0);  // at 50 m/s the reduced-modulus carrier pinches the drugs under it
+}
+
+// The adaptive step (dt_rule: adaptive, the default) on the fastest case: the impact is taken at about the
+// launch rule's resolution (30 steps per Hertz contact at the speed of approach, here the normal 35 m/s
+// rather than the launch rule's 50 m/s), the rest of the run at larger steps, and it ends classified in fewer
+// steps.
+TEST(HardCases, AdaptiveStepAtFiftyMetresPerSecond) {
+  Json p = small_impact(50, 45, 0);
+  p["end_window"] = 5e-6;
+  p["max_time"] = 40e-6;
+  p["dt_rule"] = "launch";
+  const auto launch = run(p);
+  p["dt_rule"] = "adaptive";
+  const auto o = run(p);
+  expect_consistent(o);
+  EXPECT_GT(o.embedded, 0);
+  EXPECT_LE(o.dt_min, 1.1 * launch.dt);
+  EXPECT_GE(o.dt_min, 0.5 * launch.dt);
+  EXPECT_GT(o.dt_max, 1.5 * launch.dt);
+  EXPECT_LT(o.steps, launch.steps);
+  EXPECT_NEAR(o.dt, o.end_time / static_cast<double>(o.steps), 1e-15);
+}
+
+TEST(HardCases, AdaptiveStepHeadOnAndPhysicalModulus) {
+  Json p = small_impact(2, 90, 1);
+  p["dt_rule"] = "adaptive";
+  const auto o = run(p);
+  expect_consistent(o);
+  EXPECT_EQ(o.end_reason, "stable");
+  p = small_impact(2, 45, 3);
+  p["stiffness"] = "physical";
+  p["end_window"] = 3e-6;
+  p["max_time"] = 30e-6;
+  p["dt_rule"] = "adaptive";
+  const auto ph = run(p);
+  expect_consistent(ph);
+  EXPECT_LE(ph.dt_max, 0.36e-9 * 1.01);  // never above the cap, 0.1 x the drug's Rayleigh time
 }
 
 TEST(HardCases, JkrImpactStaysFinite) {

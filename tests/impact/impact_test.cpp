@@ -108,6 +108,30 @@ TEST(Impact, SmallRunIsConsistentAndPure) {
   EXPECT_EQ(s->run(in, ctx).result, o1.result);
 }
 
+TEST(Impact, AdaptiveStepIsPureAndReportsItsSteps) {
+  StageRegistry r;
+  register_impact_stages(r);
+  const StageSpec* s = r.find("impact");
+  StageInput in;
+  in.params = small_impact();
+  in.params["dt_rule"] = "adaptive";
+  testing::NullContext ctx;
+  const StageOutput o1 = s->run(in, ctx);
+  EXPECT_EQ(s->run(in, ctx).result, o1.result);
+  const Json& j = o1.result;
+  EXPECT_TRUE(all_finite(j));
+  EXPECT_EQ(j["end_reason"], "stable");
+  const double dt = j["dt_s"].get<double>(), lo = j["dt_min_s"].get<double>(),
+               hi = j["dt_max_s"].get<double>();
+  EXPECT_NEAR(dt, j["end_time_s"].get<double>() / j["steps"].get<double>(), 1e-12 * dt);  // the mean step
+  EXPECT_LT(lo, dt);
+  EXPECT_LT(dt, hi);
+  // one classification per sample_interval (1 us), as with the fixed step
+  const auto& series = o1.tables.at("impact_series_row").data;
+  ASSERT_GT(series.size(), 2u);
+  EXPECT_NEAR(series[1][0].get<double>(), 1e-6, 0.5 * hi);
+}
+
 // Every drug is in exactly one class at every sample; the classification matches an independent flood fill.
 TEST(Classify, EveryDrugInExactlyOneClassAtEverySample) {
   ImpactConfig cfg = impact_config(small_impact(2, 60, 1));
