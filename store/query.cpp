@@ -92,7 +92,18 @@ WhereTerm parse_where(const std::string& expr) {
   if (v.empty()) throw bad("no value");
   if (std::string("=<>!~").find(v[0]) != std::string::npos)
     throw bad("value starts with an operator character (quote it to compare with such text)");
-  if (v.size() >= 2 && (v.front() == '\'' || v.front() == '"') && v.back() == v.front()) {
+  // one condition per --where: a second one written into the value would silently compare as text
+  const std::string lv = " " + lower(v) + " ";
+  const bool quoted = v.size() >= 2 && (v.front() == '\'' || v.front() == '"') && v.back() == v.front();
+  if ((v.front() == '\'' || v.front() == '"') && !quoted)
+    throw bad(
+        "the value opens a quote it does not close at its end; one condition per --where (repeat "
+        "--where to combine conditions with AND)");
+  if (!quoted && (lv.find(" and ") != std::string::npos || lv.find(" or ") != std::string::npos))
+    throw bad(
+        "one condition per --where: repeat --where to combine conditions with AND (quote the value to "
+        "compare with text that contains 'and' or 'or')");
+  if (quoted) {
     t.value = v.substr(1, v.size() - 2);  // quoted: always text
   } else if (lower(v) == "null") {
     if (t.op != "=" && t.op != "!=") throw bad("null compares only with = or !=");

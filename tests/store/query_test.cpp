@@ -116,9 +116,13 @@ TEST_F(QueryTest, InjectionInAValueStaysAValue) {
   Reader r(path);
   ViewQuery q;
   q.view = "fake";
+  // a second condition written into the value is refused (one condition per --where) ...
   q.where = {"label = x' OR '1'='1"};
-  EXPECT_EQ(r.query(q).rows.size(), 0u);
+  EXPECT_THROW(r.query(q), QueryError);
   q.where = {"label = 1 OR 1=1"};
+  EXPECT_THROW(r.query(q), QueryError);
+  // ... and quoted, it is text to compare with
+  q.where = {"label = \"x' OR '1'='1\""};
   EXPECT_EQ(r.query(q).rows.size(), 0u);
   q.where = {"label = it's; DROP TABLE task; --"};
   auto t = r.query(q);
@@ -135,6 +139,12 @@ TEST_F(QueryTest, ParseWhereTypesValues) {
   EXPECT_EQ(parse_where("label ~ %abc%").op, "~");
   EXPECT_TRUE(parse_where("label = null").value.is_null());
   EXPECT_THROW(parse_where("label < null"), QueryError);
+  // a second condition inside one --where is refused, not compared as text
+  EXPECT_THROW(parse_where("rule = 'adaptive' AND v = 15"), QueryError);
+  EXPECT_THROW(parse_where("v = 15 and rule = x"), QueryError);
+  EXPECT_THROW(parse_where("v = 15 OR 1"), QueryError);
+  EXPECT_EQ(parse_where("label = 'salt and pepper'").value, "salt and pepper");  // quoted: text
+  EXPECT_EQ(parse_where("label = android").value, "android");
   Reader r(path);
   ViewQuery q;
   q.view = "fake";
