@@ -5,7 +5,8 @@
 #
 #   bench/impact_reference.sh [BUILD_DIR (default build)] [reduced|physical|both (default both)] [REPEATS (3)] [DT]
 #
-# DT (e.g. "2.1 ns") fixes the time step instead of the derived one (docs/impact.md, "Time step").
+# DT (e.g. "2.1 ns") fixes the time step instead of the derived one; DT = launch derives it once, at the impact
+# speed (dt_rule: launch), instead of after every step (adaptive, the default; docs/impact.md, "Time step").
 #
 # Runs a one-impact workflow with `dpiflow run -j 1` in a fresh store per repeat (so the coating prerequisite is
 # also run; its time is reported apart) and prints, from the store's attempt table, the wall and CPU seconds
@@ -45,7 +46,11 @@ tasks:
       orientation: 0
       stiffness: $prof
 YAML
-    [ -n "$dt" ] && echo "      dt: $dt" >>"$dir/ref.yaml"
+    if [ "$dt" = launch ] || [ "$dt" = adaptive ]; then
+      echo "      dt_rule: $dt" >>"$dir/ref.yaml"
+    elif [ -n "$dt" ]; then
+      echo "      dt: $dt" >>"$dir/ref.yaml"
+    fi
     (cd "$dir" && "$bin" -q run ref.yaml -j 1 >run.log 2>&1) || true
     line=$("$bin" -q sql --store "$dir/ref.sqlite" --format csv \
       "SELECT t.stage, a.status, a.wall_s, a.cpu_s, replace(substr(a.error, 1, 300), char(10), ' ')
@@ -53,7 +58,7 @@ YAML
     echo "[$prof run $r]"
     echo "$line" | sed 's/^/  /'
     "$bin" -q query impact --store "$dir/ref.sqlite" --format csv \
-      --columns steps,dt_s,end_time_s,end_reason,aerosol_fraction,fpf_aerosol,fpf_loaded,embedded_count \
+      --columns steps,dt_s,dt_min_s,dt_max_s,end_time_s,end_reason,aerosol_fraction,fpf_aerosol,fpf_loaded,embedded_count \
       2>/dev/null | sed 's/^/  /' || true
     cpu=$(echo "$line" | awk -F, '$1 == "impact" && $2 == "ok" {print $4}' | tail -1)
     [ -n "$cpu" ] && cpus+=("$cpu")

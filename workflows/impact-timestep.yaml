@@ -1,7 +1,8 @@
 # What the time step costs and buys on the paper's reference impact (issue 3, "show what accuracy costs in
 # time"): 100 um carrier, 2,000 drugs, 15 m/s, 45 deg, reduced-modulus profile (E = 1e8 Pa), the stage defaults
-# otherwise, six orientations at each of five steps. `dt: 0 s` is the derived step (the default: 0.1 x the
-# Rayleigh time, limited to 30 steps per Hertz contact of a drug on the wall at the impact speed, 1.28 ns here);
+# otherwise, six orientations at each of five steps. `dt: 0 s` is the step derived at launch (`dt_rule:
+# launch`: 0.1 x the Rayleigh time, limited to 30 steps per Hertz contact of a drug on the wall at the impact
+# speed, 1.28 ns here; the adaptive rule, now the default, is studied in workflows/impact-adaptive.yaml);
 # the others are fixed (above 1.28 ns the stage warns that they give fewer than 30 steps per contact). 2.1 ns is
 # the spec's plain rule, 0.1 x the Rayleigh time of the drug. The write-up is in docs/impact.md, "Time step".
 # Run:     dpiflow run workflows/impact-timestep.yaml -j 2
@@ -19,6 +20,7 @@ tasks:
       velocity: 15 m/s
       angle: 45 deg
       stiffness: reduced
+      dt_rule: launch
     sweep:
       dt: [0 s, 0.8 ns, 1.6 ns, 2.1 ns, 2.6 ns]
       orientation: [0, 1, 2, 3, 4, 5]
@@ -32,6 +34,7 @@ tasks:
       velocity: 20 m/s
       angle: 90 deg
       stiffness: reduced
+      dt_rule: launch
     sweep:
       dt: [0 s, 2.1 ns]
       orientation: [0, 1, 2]
