@@ -55,27 +55,35 @@ duration: 60 us
 outputs: {final_state: true, contacts: true}
 )";
 
-TEST(DemCli, HertzDropMatchesTheClosedForms) {
-  fs::remove_all(scratch_dir());
-  write("scene.yaml", kScene);
-  const CliResult r = dpiflow_line("dem scene.yaml --out res");
-  ASSERT_EQ(r.code, 0) << r.out << r.err;
-  // closed forms: sphere on a plane of the same material, E* = E / (2 (1 - nu^2)), R* = R, m* = m
+// Checks the drop's contact and rebound in DIR against the closed forms (sphere on a plane of the same
+// material, E* = E / (2 (1 - nu^2)), R* = R, m* = m) and returns the Hertz contact time.
+double expect_hertz_drop(const fs::path& dir) {
   const double e_star = 1e8 / (2 * (1 - 0.09)), radius = 50e-6, v = 1;
   const double m = 2500 * 4.0 / 3.0 * std::numbers::pi * std::pow(radius, 3);
   const double delta = std::pow(15 * m * v * v / (16 * e_star * std::sqrt(radius)), 0.4);
   const double force = 4.0 / 3.0 * e_star * std::sqrt(radius) * std::pow(delta, 1.5);
   const double tc = 2.868 * std::pow(m * m / (radius * e_star * e_star * v), 0.2);
-  const auto c = row1(scratch_dir() / "res" /
-                      "dem_contact_row.csv");  // i,j,partner,t_start,t_end,duration,overlap,force
-  ASSERT_EQ(c.size(), 8u) << slurp_file((scratch_dir() / "res" / "dem_contact_row.csv").string());
+  const auto c = row1(dir / "dem_contact_row.csv");  // i,j,partner,t_start,t_end,duration,overlap,force
+  EXPECT_EQ(c.size(), 8u) << slurp_file((dir / "dem_contact_row.csv").string());
+  if (c.size() != 8u) return tc;
   EXPECT_EQ(c[2], "wall");
   EXPECT_NEAR(std::stod(c[5]) / tc, 1.0, 0.01) << "contact duration";
   EXPECT_NEAR(std::stod(c[6]) / delta, 1.0, 0.01) << "peak overlap";
   EXPECT_NEAR(std::stod(c[7]) / force, 1.0, 0.01) << "peak force";
-  const auto p = row1(scratch_dir() / "res" / "dem_particle_row.csv");  // id,x,y,z,vx,vy,vz,...
-  ASSERT_GE(p.size(), 7u);
-  EXPECT_NEAR(std::stod(p[6]), 1.0, 0.005) << "rebound speed of an elastic impact";
+  const auto p = row1(dir / "dem_particle_row.csv");  // id,x,y,z,vx,vy,vz,...
+  EXPECT_GE(p.size(), 7u);
+  if (p.size() >= 7u) {
+    EXPECT_NEAR(std::stod(p[6]), 1.0, 0.005) << "rebound speed of an elastic impact";
+  }
+  return tc;
+}
+
+TEST(DemCli, HertzDropMatchesTheClosedForms) {
+  fs::remove_all(scratch_dir());
+  write("scene.yaml", kScene);
+  const CliResult r = dpiflow_line("dem scene.yaml --out res");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  expect_hertz_drop(scratch_dir() / "res");
 }
 
 // The same drop with the adaptive step (no dt given): the step is re-derived after every step, 300 per
@@ -87,17 +95,7 @@ TEST(DemCli, AdaptiveStepDropMatchesTheClosedForms) {
   write("scene.yaml", scene);
   const CliResult r = dpiflow_line("dem scene.yaml --out res");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
-  const double e_star = 1e8 / (2 * (1 - 0.09)), radius = 50e-6, v = 1;
-  const double m = 2500 * 4.0 / 3.0 * std::numbers::pi * std::pow(radius, 3);
-  const double delta = std::pow(15 * m * v * v / (16 * e_star * std::sqrt(radius)), 0.4);
-  const double tc = 2.868 * std::pow(m * m / (radius * e_star * e_star * v), 0.2);
-  const auto c = row1(scratch_dir() / "res" / "dem_contact_row.csv");
-  ASSERT_EQ(c.size(), 8u);
-  EXPECT_NEAR(std::stod(c[5]) / tc, 1.0, 0.01) << "contact duration";
-  EXPECT_NEAR(std::stod(c[6]) / delta, 1.0, 0.01) << "peak overlap";
-  const auto p = row1(scratch_dir() / "res" / "dem_particle_row.csv");
-  ASSERT_GE(p.size(), 7u);
-  EXPECT_NEAR(std::stod(p[6]), 1.0, 0.005) << "rebound speed of an elastic impact";
+  const double tc = expect_hertz_drop(scratch_dir() / "res");
   const std::string res = slurp_file((scratch_dir() / "res" / "result.json").string());
   const auto num = [&](const std::string& key) {
     const auto at = res.find("\"" + key + "\":");

@@ -34,12 +34,18 @@ TEST(HardCases, ZeroHamakerConstant) {
   expect_consistent(o);
 }
 
-TEST(HardCases, PhysicalModulusWithDerivedStep) {
+// The small scene with the physical modulus and a short window (the step is ~6x smaller).
+Json physical_small(const char* dt_rule) {
   Json p = small_impact(2, 45, 3);
   p["stiffness"] = "physical";
   p["end_window"] = 3e-6;
   p["max_time"] = 30e-6;
-  p["dt_rule"] = "launch";
+  p["dt_rule"] = dt_rule;
+  return p;
+}
+
+TEST(HardCases, PhysicalModulusWithDerivedStep) {
+  const Json p = physical_small("launch");
   const auto o = run(p);
   expect_consistent(o);
   // the step derived at launch resolves the stiffest pair: 0.1 of the drug's Rayleigh time (3.60 ns at 3.45
@@ -119,12 +125,7 @@ TEST(HardCases, AdaptiveStepHeadOnAndPhysicalModulus) {
   const auto o = run(p);
   expect_consistent(o);
   EXPECT_EQ(o.end_reason, "stable");
-  p = small_impact(2, 45, 3);
-  p["stiffness"] = "physical";
-  p["end_window"] = 3e-6;
-  p["max_time"] = 30e-6;
-  p["dt_rule"] = "adaptive";
-  const auto ph = run(p);
+  const auto ph = run(physical_small("adaptive"));
   expect_consistent(ph);
   EXPECT_LE(ph.dt_max, 0.36e-9 * 1.01);  // never above the cap, 0.1 x the drug's Rayleigh time
 }
