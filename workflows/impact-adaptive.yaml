@@ -14,7 +14,7 @@
 # flickering at the link distance: the classification does not act on the motion, so the same six runs are
 # classified with links that break only beyond h_link + 10 nm or + 50 nm:
 #          dpiflow tradeoff impact -w workflows/impact-adaptive.yaml --where 'dt_rule = adaptive' \
-#            --where 'velocity_m_s = 15' --by link_hysteresis_nm --reference 1 \
+#            --where 'velocity_m_s = 15' --where 'stiffness = reduced' --by link_hysteresis_nm --reference 1 \
 #            --responses fpf_loaded,rpf_loaded,dpf_loaded --cost cpu_s,end_time_s
 campaign: impact-adaptive
 store: ../results/impact-timestep.sqlite
