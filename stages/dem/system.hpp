@@ -101,6 +101,10 @@ class System {
   double time() const { return time_; }
   double dt() const { return dt_; }  // the next step's (adaptive: changes after every step)
   bool adaptive() const { return options.adaptive.cap > 0; }
+  // The step to report: the fixed one, or with the adaptive step the mean so far (time / steps).
+  double mean_dt() const {
+    return adaptive() && stats_.steps > 0 ? time_ / static_cast<double>(stats_.steps) : dt_;
+  }
   // The largest speed of approach among the pairs of the last force evaluation (adaptive step only).
   double largest_approach() const { return approach_; }
   const RunStats& stats() const { return stats_; }

@@ -76,4 +76,12 @@ TimeStep choose_time_step(System& s, double v_rel_max, double factor, double fix
   return ts;
 }
 
+AdaptiveStep adaptive_step(const TimeStep& ts, double factor, double steps_per_contact) {
+  AdaptiveStep a;
+  a.cap = factor * ts.dt_rayleigh;
+  a.hertz_coefficient = ts.hertz_coefficient;
+  a.steps_per_contact = steps_per_contact;
+  return a;
+}
+
 }  // namespace dpiflow::dem

@@ -34,4 +34,9 @@ struct TimeStep {
 TimeStep choose_time_step(System& s, double v_rel_max, double factor = 0.1, double fixed_dt = 0,
                           double steps_per_contact = 30);
 
+// The same rule re-applied after every step (system.hpp, AdaptiveStep): capped at factor x dt_R, at least
+// steps_per_contact steps per Hertz contact at the speed of approach. Set it in System::options before
+// init().
+AdaptiveStep adaptive_step(const TimeStep& ts, double factor = 0.1, double steps_per_contact = 30);
+
 }  // namespace dpiflow::dem

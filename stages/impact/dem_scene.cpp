@@ -344,16 +344,13 @@ void build_dem_scene(const Json& p, dem::System& s, double* dt, std::vector<std:
   double vmax = p.value("expected_speed", 0.0);
   if (vmax <= 0)
     for (std::size_t i = 0; i < s.particles.size(); ++i) vmax = std::max(vmax, 2 * s.particles.v[i].norm());
+  const double factor = p.value("dt_factor", 0.1), fixed = p.value("dt", 0.0);
   const double spc = p.value("steps_per_contact", 30.0);
-  const auto ts =
-      dem::choose_time_step(s, std::max(vmax, 0.1), p.value("dt_factor", 0.1), p.value("dt", 0.0), spc);
+  const auto ts = dem::choose_time_step(s, std::max(vmax, 0.1), factor, fixed, spc);
   if (warnings) *warnings = ts.warnings;
   *dt = ts.dt;
-  if (p.value("dt_rule", std::string("launch")) == "adaptive" && p.value("dt", 0.0) <= 0) {
-    s.options.adaptive.cap = p.value("dt_factor", 0.1) * ts.dt_rayleigh;
-    s.options.adaptive.hertz_coefficient = ts.hertz_coefficient;
-    s.options.adaptive.steps_per_contact = spc;
-  }
+  if (p.value("dt_rule", std::string("launch")) == "adaptive" && fixed <= 0)
+    s.options.adaptive = dem::adaptive_step(ts, factor, spc);
 }
 
 StageOutput run_dem_scene(const StageInput& in, StageContext& ctx) {
@@ -393,29 +390,29 @@ StageOutput run_dem_scene(const StageInput& in, StageContext& ctx) {
       if (ctx.cancelled()) throw StageError("dem: cancelled");
       ctx.progress(std::min(1.0, s.time() / duration), "dem");
     }
-  }
-  for (long done = 0; !s.adaptive() && done < steps;) {
-    const long n =
-        vtk_every ? std::min(vtk_every - done % vtk_every, steps - done) : std::min(chunk, steps - done);
-    s.run(n);
-    done += n;
-    if (vtk_every && done % vtk_every == 0) snapshot();
-    if (ctx.cancelled()) throw StageError("dem: cancelled");
-    ctx.progress(static_cast<double>(done) / static_cast<double>(std::max(1L, steps)), "dem");
+  } else {  // a fixed step: counted in steps, exactly
+    for (long done = 0; done < steps;) {
+      const long n =
+          vtk_every ? std::min(vtk_every - done % vtk_every, steps - done) : std::min(chunk, steps - done);
+      s.run(n);
+      done += n;
+      if (vtk_every && done % vtk_every == 0) snapshot();
+      if (ctx.cancelled()) throw StageError("dem: cancelled");
+      ctx.progress(static_cast<double>(done) / static_cast<double>(std::max(1L, steps)), "dem");
+    }
   }
   s.guard();
   s.close_contact_log();
-  out.result = {
-      {"steps", s.stats().steps},
-      {"dt_s", s.adaptive() && s.stats().steps > 0 ? s.time() / static_cast<double>(s.stats().steps) : dt},
-      {"dt_min_s", s.stats().dt_min},
-      {"dt_max_s", s.stats().dt_max},
-      {"time_s", s.time()},
-      {"particles", s.particles.size()},
-      {"contacts", s.contact_log().size()},
-      {"snapshots", snap},
-      {"kinetic_energy_j", s.particles.kinetic_energy()},
-      {"rebuilds", s.stats().rebuilds}};
+  out.result = {{"steps", s.stats().steps},
+                {"dt_s", s.mean_dt()},
+                {"dt_min_s", s.stats().dt_min},
+                {"dt_max_s", s.stats().dt_max},
+                {"time_s", s.time()},
+                {"particles", s.particles.size()},
+                {"contacts", s.contact_log().size()},
+                {"snapshots", snap},
+                {"kinetic_energy_j", s.particles.kinetic_energy()},
+                {"rebuilds", s.stats().rebuilds}};
   if (final_state) {
     Rows r;
     r.columns = {"id",     "x_m",      "y_m",      "z_m",      "vx_m_s",    "vy_m_s",

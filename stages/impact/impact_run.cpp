@@ -74,10 +74,7 @@ ImpactOutcome run_impact(const ImpactConfig& cfg, const CoatedState& coated, Sta
   const auto ts = dem::choose_time_step(s, cfg.velocity, cfg.dt_factor, cfg.dt_fixed);
   out.warnings = ts.warnings;
   const bool adaptive = cfg.dt_rule == "adaptive" && cfg.dt_fixed <= 0;
-  if (adaptive) {
-    s.options.adaptive.cap = cfg.dt_factor * ts.dt_rayleigh;
-    s.options.adaptive.hertz_coefficient = ts.hertz_coefficient;
-  }
+  if (adaptive) s.options.adaptive = dem::adaptive_step(ts, cfg.dt_factor);
   s.init(ts.dt);  // adaptive: the launch step (at the impact speed) is the first
   out.drug_count = static_cast<int>(drugs.size());
 
@@ -119,7 +116,7 @@ ImpactOutcome run_impact(const ImpactConfig& cfg, const CoatedState& coated, Sta
   s.guard();
   out.end_time = s.time();
   out.steps = s.stats().steps;
-  out.dt = adaptive && out.steps > 0 ? out.end_time / static_cast<double>(out.steps) : ts.dt;
+  out.dt = s.mean_dt();
   out.dt_min = s.stats().dt_min;
   out.dt_max = s.stats().dt_max;
   out.particle_steps = s.stats().particle_steps;
