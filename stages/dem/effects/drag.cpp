@@ -9,12 +9,22 @@
 
 namespace dpiflow::dem {
 
-double drag_coefficient(DragModel m, double re) {
-  if (m == DragModel::DiFelice) {
-    const double c = 0.63 + 4.8 / std::sqrt(re);
+namespace {
+// drag_coefficient() for one model, inline in the particle loop (root(): the same value as std::sqrt)
+template <DragModel M>
+inline double coefficient(double re) {
+  if constexpr (M == DragModel::DiFelice) {
+    const double c = 0.63 + 4.8 / root(re);
     return c * c;
+  } else {
+    return re < 1000 ? 24.0 / re * (1 + 0.15 * std::pow(re, 0.687)) : 0.44;
   }
-  return re < 1000 ? 24.0 / re * (1 + 0.15 * std::pow(re, 0.687)) : 0.44;
+}
+}  // namespace
+
+double drag_coefficient(DragModel m, double re) {
+  return m == DragModel::DiFelice ? coefficient<DragModel::DiFelice>(re)
+                                  : coefficient<DragModel::SchillerNaumann>(re);
 }
 
 double cunningham_factor(double diameter, double mean_free_path) {
@@ -40,7 +50,7 @@ Vec3 Drag::force(double d, const Vec3& u, const Vec3& v) const {
 
 // force() on packed components (particles.hpp), the flow velocity of at() inline, the per-diameter factors
 // computed once per size (one division less per particle: last-bit differences from force()).
-template <bool Shear>
+template <bool Shear, DragModel M>
 void Drag::apply_simple(Particles& p) const {
   const double rho = flow_->rho_f, mu = flow_->mu_f;
   const Vec3& uo = Shear ? shear_->u_outer() : uniform_->velocity();
@@ -75,7 +85,7 @@ void Drag::apply_simple(Particles& p) const {
     if (ss <= 0) continue;
     const double s = root(ss);
     const double re = re_per_s * s;
-    double fd = drag_coefficient(model_, re) * f_per_cd * s;
+    double fd = coefficient<M>(re) * f_per_cd * s;
     if (cunningham_) fd *= slip_f;
     f[3 * i] += fd * s0;
     f[3 * i + 1] += fd * s1;
@@ -84,8 +94,13 @@ void Drag::apply_simple(Particles& p) const {
 }
 
 void Drag::apply(Particles& p, double t) {
-  if (shear_) return apply_simple<true>(p);
-  if (uniform_) return apply_simple<false>(p);
+  const bool di_felice = model_ == DragModel::DiFelice;
+  if (shear_)
+    return di_felice ? apply_simple<true, DragModel::DiFelice>(p)
+                     : apply_simple<true, DragModel::SchillerNaumann>(p);
+  if (uniform_)
+    return di_felice ? apply_simple<false, DragModel::DiFelice>(p)
+                     : apply_simple<false, DragModel::SchillerNaumann>(p);
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.fixed[i]) continue;
     const FlowSample s = flow_->at(p.x[i], t);

@@ -26,7 +26,7 @@ class Drag : public BodyForce {
 
  private:
   // uniform and linear-shear flows: the flow velocity computed inline (no virtual call, no FlowSample)
-  template <bool Shear>
+  template <bool Shear, DragModel M>
   void apply_simple(Particles& p) const;
 
   std::shared_ptr<const FlowField> flow_;
