@@ -25,6 +25,7 @@ std::vector<ViewParamColumn> impact_view_params() {
           {"shear_velocity_m_s", "shear_velocity", 1.0},
           {"stiffness", "stiffness", 1.0},
           {"dt_rule", "dt_rule", 1.0},
+          {"dt_factor", "dt_factor", 1.0},
           {"link_hysteresis_nm", "link_hysteresis", 1e9}};
 }
 
