@@ -45,8 +45,10 @@ int run_workflow(const RunOptions& o, AppContext& ctx) {
 
   run::install_stop_handlers();
   run::SqliteRunStore rs(*st);
-  run::LocalExecutor local(
-      run::LocalExecutorOptions{so.jobs, st->spool_dir(), self_exe(), {"--log-level", ctx.log_level}});
+  // the workers exec /proc/self/exe, this process's own image: a binary rebuilt during the run does not
+  // get to compute part of it
+  run::LocalExecutor local(run::LocalExecutorOptions{
+      so.jobs, st->spool_dir(), "/proc/self/exe", self_exe(), {"--log-level", ctx.log_level}});
   run::InlineExecutor inl;
   if (!ctx.quiet)
     spdlog::info("campaign {}: {} tasks, store {}, -j {}", wf.campaign, wf.tasks.size(), wf.store_path,

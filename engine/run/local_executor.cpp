@@ -100,7 +100,7 @@ bool LocalExecutor::spawn(Worker& w, std::string* error) {
     return false;
   }
   // Everything the child needs is prepared before fork (no allocation after it).
-  std::vector<std::string> args{opt_.exe};
+  std::vector<std::string> args{opt_.argv0.empty() ? opt_.exe : opt_.argv0};
   for (const auto& a : opt_.extra_args) args.push_back(a);
   for (const char* a : {"worker", "--in-fd"}) args.emplace_back(a);
   args.push_back(std::to_string(cmd[0]));
@@ -129,7 +129,7 @@ bool LocalExecutor::spawn(Worker& w, std::string* error) {
     for (int s : {SIGPIPE, SIGINT, SIGTERM, SIGCHLD}) ::signal(s, SIG_DFL);
     int devnull = ::open("/dev/null", O_RDONLY);
     if (devnull >= 0) ::dup2(devnull, 0);
-    ::execv(argv[0], argv.data());
+    ::execv(opt_.exe.c_str(), argv.data());
     ::_exit(127);
   }
   ::setpgid(pid, pid);  // also from the parent, so the group exists before we may need to kill it

@@ -228,6 +228,44 @@ tasks:
   EXPECT_NE(plan.out.find("2 to run"), std::string::npos) << plan.out;
 }
 
+// The workers run the coordinator's own code: a worker started after the binary on disk was replaced (here
+// the one that takes over after a crash, for the retry) still runs the image the run started with, so no
+// part of a run is computed by other code than the stage versions in its keys say.
+TEST(CliRun, AReplacementWorkerRunsTheCoordinatorsBinaryNotTheFileOnDisk) {
+  CampaignDir d;
+  const std::string exe = d.path + "/dpiflow";
+  std::filesystem::copy_file(DPIFLOW_BIN, exe);
+  auto wf = d.file("wf.yaml", R"(campaign: r
+store: r.sqlite
+tasks:
+  crash:
+    stage: noop
+    params: {crash: true, sleep: 1 s}
+    retries: 1
+)");
+  Background bg({"run", wf, "-j", "1"}, "", d.path, exe);
+  for (int i = 0; i < 300; ++i) {  // the first attempt is running in the first worker
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    auto r = dpiflow({"sql", "--store", d.path + "/r.sqlite",
+                      "SELECT count(*) FROM attempt WHERE status = 'running'", "--format", "csv"});
+    if (r.code == 0 && r.out.find("\n1") != std::string::npos) break;
+  }
+  // replace the binary (a new file renamed over it, as a rebuild does) by a script that leaves a mark
+  const std::string marker = d.path + "/replacement-ran";
+  {
+    std::ofstream(exe + ".new") << "#!/bin/sh\ntouch " << marker << "\nexit 3\n";
+    std::filesystem::permissions(exe + ".new", std::filesystem::perms::owner_all);
+    std::filesystem::rename(exe + ".new", exe);
+  }
+  EXPECT_EQ(bg.wait(60), 1) << slurp_file(bg.err);  // the task failed (it crashes, twice)
+  EXPECT_FALSE(std::filesystem::exists(marker)) << "a worker ran the replaced file";
+  auto st = dpiflow({"sql", "--store", d.path + "/r.sqlite",
+                     "SELECT count(*) FROM attempt WHERE error LIKE '%abort%' OR error LIKE '%signal 6%' "
+                     "OR error LIKE '%SIGABRT%'",
+                     "--format", "csv"});
+  EXPECT_NE(st.out.find("\n2"), std::string::npos) << st.out;  // both attempts crashed in noop's abort()
+}
+
 TEST(CliRun, CommandDemoWorkflowRuns) {
   CampaignDir d;
   std::filesystem::create_directories(d.path + "/workflows/examples");

@@ -46,11 +46,12 @@ struct CampaignDir {
   }
 };
 
-// Starts DPIFLOW_BIN with `args` in `cwd`, stdin from /dev/null, stdout/stderr into the files `out`/`err` (no
-// shell involved); returns the child's pid.
+// Starts `exe` (DPIFLOW_BIN by default) with `args` in `cwd`, stdin from /dev/null, stdout/stderr into the
+// files `out`/`err` (no shell involved); returns the child's pid.
 inline pid_t spawn_dpiflow(const std::vector<std::string>& args, const std::string& cwd,
-                           const std::string& out, const std::string& err) {
-  std::vector<std::string> a{DPIFLOW_BIN};
+                           const std::string& out, const std::string& err,
+                           const std::string& exe = DPIFLOW_BIN) {
+  std::vector<std::string> a{exe};
   a.insert(a.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& s : a) argv.push_back(s.data());
@@ -106,10 +107,11 @@ inline CliResult dpiflow_line(const std::string& args, const std::filesystem::pa
 struct Background {
   pid_t pid = -1;
   std::string out, err;
-  Background(const std::vector<std::string>& args, const std::string& cwd, const std::string& logdir) {
+  Background(const std::vector<std::string>& args, const std::string& cwd, const std::string& logdir,
+             const std::string& exe = DPIFLOW_BIN) {
     out = logdir + "/bg.out";
     err = logdir + "/bg.err";
-    pid = spawn_dpiflow(args, cwd, out, err);
+    pid = spawn_dpiflow(args, cwd, out, err, exe);
   }
   // Exit code (128+signal if killed); -1 if still running after `max_s`.
   int wait(double max_s = 60) {

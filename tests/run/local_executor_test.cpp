@@ -59,7 +59,7 @@ run::LocalExecutor make(const TempDir& d, std::size_t slots) {
 
 TEST(LocalExecutor, RunsTasksAndReusesWorkers) {
   TempDir d;
-  run::LocalExecutorOptions o{2, d.path, DPIFLOW_BIN, {}};
+  run::LocalExecutorOptions o{2, d.path, DPIFLOW_BIN, "", {}};
   run::LocalExecutor ex(o);
   for (int round = 0; round < 3; ++round) {
     std::vector<run::Job> jobs;
@@ -80,7 +80,7 @@ TEST(LocalExecutor, RunsTasksAndReusesWorkers) {
 
 TEST(LocalExecutor, CrashFailsOnlyThatTaskAndTheWorkerIsReplaced) {
   TempDir d;
-  run::LocalExecutorOptions o{2, d.path, DPIFLOW_BIN, {}};
+  run::LocalExecutorOptions o{2, d.path, DPIFLOW_BIN, "", {}};
   run::LocalExecutor ex(o);
   std::vector<run::Job> jobs;
   jobs.push_back(noop_job(d.path, "crash", 1, noop(0, {{"crash", true}})));

@@ -28,7 +28,7 @@ struct Harness {
     opt.host = "testhost";
   }
   run::RunSummary run(const Workflow& wf) {
-    run::LocalExecutor local(run::LocalExecutorOptions{opt.jobs, store.spool_dir(), DPIFLOW_BIN, {}});
+    run::LocalExecutor local(run::LocalExecutorOptions{opt.jobs, store.spool_dir(), DPIFLOW_BIN, "", {}});
     run::InlineExecutor inl;
     run::Scheduler s(wf, stages(), store, {{"local", &local}, {"inline", &inl}}, opt);
     return s.run();
