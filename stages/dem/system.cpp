@@ -159,7 +159,6 @@ void System::init(double dt) {
   large_log_.assign(large_.size(), std::vector<ContactLogState>(nlog));
   wall_log_.assign(walls_.size(), std::vector<ContactLogState>(nlog));
   stats_ = RunStats{};
-  v_ref_ = Vec3::Zero();
   stats_.dt_min = stats_.dt_max = dt_;
   log_.clear();
   max_overlap_ratio_ = 0;
@@ -245,18 +244,9 @@ void System::step() {
   time_ += dt_;
   if (list_.needs_rebuild(P)) list_.build(P, small_);
   compute_forces_dispatch();
-  // the second half-kick; with the adaptive step it also bounds the closing speeds (AdaptiveStep): the
-  // largest |v|^2 (walls), the two largest |v - u|^2 (pairs) and the velocity bounding box (the next u)
-  struct Speeds {
-    double lab2 = 0, m1 = 0, m2 = 0;
-    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  };
+  // the second half-kick; with the adaptive step it also finds the largest speed (adapt_step)
   auto kick = [&](auto track) {
-    Speeds sp;
-    const double u0 = v_ref_.x(), u1 = v_ref_.y(), u2 = v_ref_.z();
-    if constexpr (decltype(track)::value)
-      if (n > 0)
-        for (int c = 0; c < 3; ++c) sp.lo[c] = sp.hi[c] = v[c] + hdt * im[0] * f[c];
+    double v2 = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const double a = hdt * im[i], b = hdt * ii[i];
       double* vi = v + 3 * i;
@@ -270,48 +260,26 @@ void System::step() {
       wi[0] += b * ti[0];
       wi[1] += b * ti[1];
       wi[2] += b * ti[2];
-      if constexpr (decltype(track)::value) {
-        sp.lab2 = std::max(sp.lab2, v0 * v0 + v1 * v1 + v2i * v2i);
-        const double e0 = v0 - u0, e1 = v1 - u1, e2 = v2i - u2;
-        const double e = e0 * e0 + e1 * e1 + e2 * e2;
-        if (e > sp.m2) {
-          sp.m2 = std::min(e, sp.m1);
-          sp.m1 = std::max(e, sp.m1);
-        }
-        sp.lo[0] = std::min(sp.lo[0], v0);
-        sp.hi[0] = std::max(sp.hi[0], v0);
-        sp.lo[1] = std::min(sp.lo[1], v1);
-        sp.hi[1] = std::max(sp.hi[1], v1);
-        sp.lo[2] = std::min(sp.lo[2], v2i);
-        sp.hi[2] = std::max(sp.hi[2], v2i);
-      }
+      if constexpr (decltype(track)::value) v2 = std::max(v2, v0 * v0 + v1 * v1 + v2i * v2i);
     }
-    return sp;
+    return v2;
   };
-  Speeds sp;
-  if (adaptive())
-    sp = kick(std::true_type{});
-  else
-    kick(std::false_type{});
-  double v_lab = root(sp.lab2), v_pair = root(sp.m1) + root(sp.m2);
+  const double v2max = adaptive() ? kick(std::true_type{}) : kick(std::false_type{});
+  double v_max = root(v2max);
   if (global_damping_ > 0) {
     const double k = std::exp(-global_damping_ * dt_);
     for (std::size_t i = 0; i < n; ++i) {
       P.v[i] *= k;
       P.w[i] *= k;
     }
-    v_lab *= k;  // |k v_i - k v_j| = k |v_i - v_j|: the pair bound scales with it (about k u)
-    v_pair *= k;
-    for (double& c : sp.lo) c *= k;
-    for (double& c : sp.hi) c *= k;
+    v_max *= k;
   }
   ++stats_.steps;
   stats_.particle_steps += static_cast<double>(n);
   if (adaptive()) {
     stats_.dt_min = std::min(stats_.dt_min, dt);
     stats_.dt_max = std::max(stats_.dt_max, dt);
-    adapt_step(std::max(walls_.empty() ? 0.0 : v_lab, std::min(v_pair, 2 * v_lab)));
-    v_ref_ = Vec3(0.5 * (sp.lo[0] + sp.hi[0]), 0.5 * (sp.lo[1] + sp.hi[1]), 0.5 * (sp.lo[2] + sp.hi[2]));
+    adapt_step(v_max);
   }
   stats_.rebuilds = list_.builds();
   if (options.guard_interval > 0 && stats_.steps % options.guard_interval == 0) guard();
@@ -324,11 +292,11 @@ void System::run(long steps, const std::function<bool(const System&)>& every_ste
   }
 }
 
-void System::adapt_step(double v_close) {
+void System::adapt_step(double v_max) {
   const auto& a = options.adaptive;
   double dt = a.cap;
   if (approach_ > 0) dt = std::min(dt, a.hertz_coefficient * std::pow(approach_, -0.2) / a.steps_per_contact);
-  if (v_close > 0) dt = std::min(dt, range_ / v_close);
+  if (v_max > 0) dt = std::min(dt, range_ / (2 * v_max));
   dt = std::min(dt, a.growth * dt_);
   // a non-finite speed leaves the step alone: the guard reports the particle
   if (dt > 0 && std::isfinite(dt)) dt_ = dt;

@@ -30,16 +30,14 @@ struct WallEntry {
 
 // Adaptive time step [choice] (docs/physics-stage1.md section 4: the Hertz criterion re-applied every step
 // instead of once at the largest expected speed). Off while cap = 0. After each step:
-//   dt = min(cap, t_c(v) / steps_per_contact, range / v_close, growth x dt)
+//   dt = min(cap, t_c(v) / steps_per_contact, range / (2 max_i |v_i|), growth x dt)
 // with t_c(v) = hertz_coefficient v^(-1/5) the shortest Hertz contact time at v, the largest speed of
 // approach among the pairs the force loop evaluated: for a pair apart (within the interaction range, which
 // is at least `lookahead` in this mode) its normal approach speed; for a pair in contact the speed it hit
 // with, as far as an elastic contact keeps it: v^2 = v_n^2 + 2 U / m* (U the Hertz energy stored), so the
 // step does not grow while a contact is being compressed. The third term keeps a pair beyond the range from
-// reaching contact unseen within one step: v_close bounds every closing speed, of a pair of particles by
-// |v_i - v_j| <= |v_i - u| + |v_j - u| <= m_1 + m_2 (the two largest |v_k - u|, for any u: the centre of the
-// last step's velocity bounding box; with u = 0 it is at most twice the largest speed), of a particle and a
-// wall (walls are taken to be at rest) by max |v_k|. Velocity Verlet, with the step changed between steps.
+// reaching contact unseen within one step (walls are taken to be at rest). Velocity Verlet, with the step
+// changed between steps.
 struct AdaptiveStep {
   double cap = 0;                // largest step, s (e.g. 0.1 x the Rayleigh time); 0 = adaptive off
   double hertz_coefficient = 0;  // t_c at 1 m/s, s: t_c(v) = hertz_coefficient v^(-1/5) (timestep.hpp)
@@ -137,7 +135,7 @@ class System {
   void compute_forces_dispatch();
   void release(ContactHistory& h, ContactLogState* lg, int i, int j);
   void embed(std::size_t i);
-  void adapt_step(double v_close);  // v_close: the bound on closing speeds after this step (AdaptiveStep)
+  void adapt_step(double v_max);  // v_max: the largest particle speed after this step
   template <unsigned F, bool Wall>
   void interact(int i, int j, const double* n, double gap, double rj, const double* vj, const double* wj,
                 double inv_mj, double inv_ij, int mat_j, ContactHistory& h, ContactLogState* lg,
@@ -162,7 +160,6 @@ class System {
   void (System::*force_fn_)() = nullptr;
   double time_ = 0, dt_ = 0, range_ = 0, global_damping_ = 0;
   double approach_ = 0;  // adaptive step: the force loop's largest approach speed, m/s
-  Vec3 v_ref_ = Vec3::Zero();  // adaptive step: u of the pair bound, the last velocity bounding box's centre
   RunStats stats_;
   // guard state, updated by the force loop
   double max_overlap_ratio_ = 0;

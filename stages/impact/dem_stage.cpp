@@ -7,7 +7,7 @@ namespace dpiflow::impact {
 StageSpec dem_stage() {
   StageSpec s;
   s.name = "dem";
-  s.version = "2";  // 2: the adaptive step's closing-speed bound (dt_rule: adaptive scenes change)
+  s.version = "1";
   s.doc = "a general DEM scene: particles listed or generated, walls, flow, effects, duration, outputs";
   s.params = dem_scene_param_specs();
   s.normalize = normalize_dem_scene;

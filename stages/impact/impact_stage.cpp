@@ -117,7 +117,7 @@ StageSpec coating_stage() {
 StageSpec impact_stage() {
   StageSpec s;
   s.name = "impact";
-  s.version = "4";  // 2: pinch rule; 3: adaptive time step by default (dt_rule); 4: its closing-speed bound
+  s.version = "3";  // 2: pinch rule; 3: adaptive time step by default (dt_rule)
   s.doc = "stage I: a drug-coated carrier hits a wall; residue, deposited and airborne (fine) drug fractions";
   s.params = impact_param_specs();
   s.presets = Json{{"materials", material_presets()}};

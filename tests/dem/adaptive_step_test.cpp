@@ -65,10 +65,9 @@ TEST(AdaptiveStep, ResolvesAnImpactTheStartingStepCannot) {
   const double dt_contact = d.ref.contact_time / 300;
   EXPECT_NEAR(d.s.stats().dt_min, dt_contact, 0.05 * dt_contact);
   EXPECT_GT(d.s.stats().dt_max, 10 * dt_contact);
-  // ...and once apart, the step grows back to the cap or the lookahead bound: range / |v| against the floor
-  // (one particle: no pair closes)
+  // ...and once apart, the step grows back to the cap or the lookahead bound, range / (2 |v|)
   d.s.run(200);
-  EXPECT_NEAR(d.s.dt(), std::min(a.cap, 0.1e-6 / v), 1e-9 * d.s.dt());
+  EXPECT_NEAR(d.s.dt(), std::min(a.cap, 0.1e-6 / (2 * v)), 1e-9 * d.s.dt());
   EXPECT_LT(d.s.largest_approach(), 1e-12);  // nothing in range any more
 }
 
@@ -84,7 +83,7 @@ TEST(AdaptiveStep, AFastParticleIsSeenBeforeItTouches) {
   d.s.init(1e-12);
   d.s.run(1);
   EXPECT_DOUBLE_EQ(d.s.dt(), 1.05e-12);  // nothing in range: the step grows by `growth` per step
-  const double bound = 0.1e-6 / v;  // the range per step at the speed of approach to the (resting) floor
+  const double bound = 0.1e-6 / (2 * v);
   double dt_apart = 0, dt_touching = 1;
   int steps_in_range = 0;
   d.s.run(100000, [&](const System& s) {
@@ -97,7 +96,7 @@ TEST(AdaptiveStep, AFastParticleIsSeenBeforeItTouches) {
     return s.contact_log().empty();
   });
   ASSERT_EQ(d.s.contact_log().size(), 1u);
-  EXPECT_LE(dt_apart, bound * (1 + 1e-9));  // never more than the range per step on the way down
+  EXPECT_LE(dt_apart, bound * (1 + 1e-9));  // never more than half the range per step on the way down
   EXPECT_GE(steps_in_range, 2);
   EXPECT_NEAR(dt_touching, d.ref.contact_time / 30, 0.05 * d.ref.contact_time / 30);
   const auto& c = d.s.contact_log()[0];
@@ -105,65 +104,38 @@ TEST(AdaptiveStep, AFastParticleIsSeenBeforeItTouches) {
   EXPECT_NEAR(c.t_end - c.t_start, d.ref.contact_time, 0.05 * d.ref.contact_time);
 }
 
-// Two 2 um spheres approaching head-on at v each, in free space, then the same pair drifting at w across
-// the line of centres. The pair bound (|v_i - v_j| <= m_1 + m_2 about the last velocity box's centre) must
-// keep the pair in sight at the closing speed 2 v, and must not see the drift (no wall: only relative
-// motion matters), so both runs take the same steps; a bound on the particles' own speeds would take 1 / 6 of
-// the step with the drift.
-struct PairRun {
-  double dt_apart = 0;  // the largest step while apart and before the contact
-  int steps_in_range = 0;
-  long steps = 0;
-  ContactRecord c{};
-};
-PairRun head_on_pair(double v, double w, HertzImpact* ref) {
+// Two 2 um spheres approaching head-on at v each, in free space: the lookahead bound (range / (2 max |v|))
+// must keep the pair in sight at the closing speed 2 v, so the contact is taken at its own resolution.
+TEST(AdaptiveStep, APairClosingAtTwiceTheSpeedIsSeenBeforeItTouches) {
   System s;
   const int m = s.materials.add(material(1e8, 0.3, 1490));
-  const double r = 1e-6;
-  s.particles.add(Vec3(-r - 2.5e-6, 0, 0), 2 * r, 1490, m, Vec3(v, w, 0));
-  s.particles.add(Vec3(r + 2.5e-6, 0, 0), 2 * r, 1490, m, Vec3(-v, w, 0));
+  const double r = 1e-6, v = 20.0;
+  s.particles.add(Vec3(-r - 2.5e-6, 0, 0), 2 * r, 1490, m, Vec3(v, 0, 0));
+  s.particles.add(Vec3(r + 2.5e-6, 0, 0), 2 * r, 1490, m, Vec3(-v, 0, 0));
   s.set_effects({"hertz"});
   s.enable_contact_log(true);
   s.materials.finalize();
-  const double m1 = s.particles.mass[0];
-  if (ref) *ref = hertz_impact(s.materials.pair(m, m).e_star, r / 2, m1 / 2, 2 * v);
+  const HertzImpact ref = hertz_impact(s.materials.pair(m, m).e_star, r / 2, s.particles.mass[0] / 2, 2 * v);
   auto& a = s.options.adaptive;
   a.cap = 1e-6;
   a.hertz_coefficient = choose_time_step(s, 2 * v).hertz_coefficient;
   s.init(1e-12);
-  PairRun out;
+  double dt_apart = 0;
+  int steps_in_range = 0;
   s.run(200000, [&](const System& sys) {
     const double gap = (sys.particles.x[1] - sys.particles.x[0]).norm() - 2 * r;
     if (gap > 0 && sys.contact_log().empty()) {
-      out.dt_apart = std::max(out.dt_apart, sys.dt());
-      out.steps_in_range += gap <= sys.interaction_range() ? 1 : 0;
+      dt_apart = std::max(dt_apart, sys.dt());
+      steps_in_range += gap <= sys.interaction_range() ? 1 : 0;
     }
     return sys.contact_log().empty();
   });
-  out.steps = s.stats().steps;
-  if (!s.contact_log().empty()) out.c = s.contact_log()[0];
-  return out;
-}
-
-TEST(AdaptiveStep, APairClosingAtTwiceTheSpeedIsSeenBeforeItTouches) {
-  const double v = 20.0;
-  HertzImpact ref{};
-  const PairRun p = head_on_pair(v, 0.0, &ref);
-  ASSERT_GT(p.c.t_end, 0.0) << "no contact";
-  EXPECT_LE(p.dt_apart, 0.1e-6 / (2 * v) * (1 + 1e-9));  // at most the range per step at 2 v
-  EXPECT_GE(p.steps_in_range, 1);  // seen apart, so the next step is the contact's (t_c / 30 at 2 v)
-  EXPECT_NEAR(p.c.peak_overlap, ref.max_overlap, 0.02 * ref.max_overlap);
-  EXPECT_NEAR(p.c.t_end - p.c.t_start, ref.contact_time, 0.05 * ref.contact_time);
-}
-
-TEST(AdaptiveStep, TheStepDoesNotSeeACommonDrift) {
-  const PairRun still = head_on_pair(20.0, 0.0, nullptr);
-  const PairRun drift = head_on_pair(20.0, 100.0, nullptr);
-  ASSERT_GT(still.c.t_end, 0.0);
-  ASSERT_GT(drift.c.t_end, 0.0);
-  EXPECT_NEAR(drift.dt_apart, still.dt_apart, 1e-6 * still.dt_apart);
-  EXPECT_NEAR(static_cast<double>(drift.steps), static_cast<double>(still.steps), 0.01 * still.steps);
-  EXPECT_NEAR(drift.c.peak_overlap, still.c.peak_overlap, 1e-3 * still.c.peak_overlap);
+  ASSERT_EQ(s.contact_log().size(), 1u);
+  EXPECT_LE(dt_apart, 0.1e-6 / (2 * v) * (1 + 1e-9));  // at most the range per step at 2 v
+  EXPECT_GE(steps_in_range, 1);  // seen apart, so the next step is the contact's (t_c / 30 at 2 v)
+  const auto& c = s.contact_log()[0];
+  EXPECT_NEAR(c.peak_overlap, ref.max_overlap, 0.02 * ref.max_overlap);
+  EXPECT_NEAR(c.t_end - c.t_start, ref.contact_time, 0.05 * ref.contact_time);
 }
 
 TEST(AdaptiveStep, RunUntilTakesWholeFixedSteps) {
