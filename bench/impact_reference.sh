@@ -4,9 +4,12 @@
 # with the reduced-modulus profile (E = 1e8 Pa), < 90 s with the physical modulus.
 #
 #   bench/impact_reference.sh [BUILD_DIR (default build)] [reduced|physical|both (default both)] [REPEATS (3)] [DT]
+#                             [DT_FACTOR]
 #
 # DT (e.g. "2.1 ns") fixes the time step instead of the derived one; DT = launch derives it once, at the impact
-# speed (dt_rule: launch), instead of after every step (adaptive, the default; docs/impact.md, "Time step").
+# speed (dt_rule: launch), instead of after every step (adaptive, the default; docs/impact.md, "Time step");
+# DT = adaptive or "" keeps the default. DT_FACTOR (e.g. 0.2) sets dt_factor, the step's cap as a fraction of
+# the Rayleigh time (default 0.1; docs/impact.md, "The adaptive step's cap").
 #
 # Runs a one-impact workflow with `dpiflow run -j 1` in a fresh store per repeat (so the coating prerequisite is
 # also run; its time is reported apart) and prints, from the store's attempt table, the wall and CPU seconds
@@ -18,6 +21,7 @@ build=${1:-build}
 profiles=${2:-both}
 repeats=${3:-3}
 dt=${4:-}
+factor=${5:-}
 [ "$profiles" = both ] && profiles="reduced physical"
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin="$root/$build/engine/cli/dpiflow"
@@ -51,6 +55,7 @@ YAML
     elif [ -n "$dt" ]; then
       echo "      dt: $dt" >>"$dir/ref.yaml"
     fi
+    if [ -n "$factor" ]; then echo "      dt_factor: $factor" >>"$dir/ref.yaml"; fi
     (cd "$dir" && "$bin" -q run ref.yaml -j 1 >run.log 2>&1) || true
     line=$("$bin" -q sql --store "$dir/ref.sqlite" --format csv \
       "SELECT t.stage, a.status, a.wall_s, a.cpu_s, replace(substr(a.error, 1, 300), char(10), ' ')
