@@ -14,13 +14,13 @@
 namespace dpiflow::run {
 
 struct LocalExecutorOptions {
-  std::size_t slots = 1;                // concurrent tasks (= workers)
-  std::string spool;                    // the store's spool directory
+  std::size_t slots = 1;  // concurrent tasks (= workers)
+  std::string spool;      // the store's spool directory
   // the dpiflow binary the workers run. /proc/self/exe (the default) is the coordinator's own image, also
   // after the file it was started from is rebuilt or replaced: every task of a run runs the code whose
   // stage versions key its results
   std::string exe = "/proc/self/exe";
-  std::string argv0;  // the workers' argv[0] (what `ps` shows); "" = exe
+  std::string argv0;                    // the workers' argv[0] (what `ps` shows); "" = exe
   std::vector<std::string> extra_args;  // global options passed to `dpiflow worker` (e.g. --log-level)
 };
 
