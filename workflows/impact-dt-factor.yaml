@@ -5,6 +5,9 @@
 # orientations) and on the reference impact with the physical modulus (0.1 and 0.2, four orientations). The
 # coating prerequisite takes the same dt_factor (its key includes it), so each factor has its own coated
 # carrier. The 0.1 points are those of workflows/impact-adaptive.yaml (same store, same keys: not rerun).
+# The fourth task checks what sets the largest step above 0.15 in the reduced profile: 60 us of orientation 0
+# at dt_factor 0.2 with the vdW cut-off, and so the interaction range of the lookahead bound
+# (range / (2 max |v|)), at 100 and at 200 nm.
 # The write-up is in docs/impact.md, "The adaptive step's cap".
 # Run:     dpiflow run workflows/impact-dt-factor.yaml -j 2
 # Results: dpiflow tradeoff impact -w workflows/impact-dt-factor.yaml --group velocity_m_s,angle_deg,stiffness \
@@ -52,3 +55,20 @@ tasks:
     sweep:
       dt_factor: [0.1, 0.2]
       orientation: [0, 1, 2, 3]
+  # 60 us windows: is the largest step the lookahead bound's (it would double with the range) or another term's?
+  impact_range:
+    stage: impact
+    params:
+      carrier: {material: lactose, diameter: 100 um}
+      drug: {material: mannitol, diameter: 2 um}
+      shear_velocity: 20 m/s
+      velocity: 15 m/s
+      angle: 45 deg
+      stiffness: reduced
+      dt_rule: adaptive
+      dt_factor: 0.2
+      orientation: 0
+      max_time: 60 us
+      end_window: 60 us
+    sweep:
+      h_cut: [100 nm, 200 nm]
