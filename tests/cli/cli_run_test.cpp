@@ -204,12 +204,7 @@ tasks:
   Background bg({"run", wf, "-j", "2"}, "", d.path);
   // wait until both quick tasks are stored and the slow ones run (not a fixed sleep: under a sanitizer on a
   // loaded machine the quick tasks can take seconds)
-  for (int i = 0; i < 300; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    auto ok = dpiflow({"sql", "--store", d.path + "/s.sqlite",
-                       "SELECT count(*) FROM attempt WHERE status = 'ok'", "--format", "csv"});
-    if (ok.code == 0 && ok.out.find("\n2") != std::string::npos) break;
-  }
+  wait_for_attempts(d.path + "/s.sqlite", "ok", 2);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ASSERT_TRUE(bg.running()) << slurp_file(bg.err);
   auto t0 = std::chrono::steady_clock::now();
@@ -244,12 +239,7 @@ tasks:
     retries: 1
 )");
   Background bg({"run", wf, "-j", "1"}, "", d.path, exe);
-  for (int i = 0; i < 300; ++i) {  // the first attempt is running in the first worker
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    auto r = dpiflow({"sql", "--store", d.path + "/r.sqlite",
-                      "SELECT count(*) FROM attempt WHERE status = 'running'", "--format", "csv"});
-    if (r.code == 0 && r.out.find("\n1") != std::string::npos) break;
-  }
+  wait_for_attempts(d.path + "/r.sqlite", "running", 1);  // the first attempt runs in the first worker
   // replace the binary (a new file renamed over it, as a rebuild does) by a script that leaves a mark
   const std::string marker = d.path + "/replacement-ran";
   {

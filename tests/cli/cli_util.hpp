@@ -103,6 +103,20 @@ inline CliResult dpiflow_line(const std::string& args, const std::filesystem::pa
   return dpiflow(words, cwd.string());
 }
 
+// Polls the store until `n` attempts have `status` (a line of `SELECT count(*)` output starting with n), for
+// at most `max_s` seconds; false on time-out.
+inline bool wait_for_attempts(const std::string& store, const std::string& status, int n, double max_s = 30) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string want = "\n" + std::to_string(n);
+  while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < max_s) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    auto r = dpiflow({"sql", "--store", store, "SELECT count(*) FROM attempt WHERE status = '" + status + "'",
+                      "--format", "csv"});
+    if (r.code == 0 && r.out.find(want) != std::string::npos) return true;
+  }
+  return false;
+}
+
 // A `dpiflow` process in the background (its own output files), for signals and kills.
 struct Background {
   pid_t pid = -1;
