@@ -12,7 +12,9 @@
 #include "stages/dem/effects/mindlin.hpp"
 #include "stages/dem/effects/rolling.hpp"
 #include "stages/dem/effects/vdw.hpp"
+#include "stages/dem/force_lanes.hpp"
 #include "stages/dem/geometry/plane_wall.hpp"
+#include "stages/dem/pair_memo.hpp"
 #include "stages/dem/system.hpp"
 
 namespace dpiflow::dem {
@@ -34,28 +36,8 @@ template <unsigned F, bool Wall>
   c.delta = -gap;
   const double inv_m = P.inv_mass[ui] + inv_mj;
   const double mi = P.mass[ui];
-  if (!(memo.p == c.p && memo.ri == ri && memo.rj == rj && memo.inv_m == inv_m && memo.mi == mi)) {
-    memo.p = c.p;
-    memo.ri = ri;
-    memo.rj = rj;
-    memo.inv_m = inv_m;
-    memo.mi = mi;
-    if constexpr (Wall)
-      memo.r_star = ri;
-    else
-      memo.r_star = ri * rj / (ri + rj);
-    memo.m_star = inv_m > 0 ? 1.0 / inv_m : mi;
-    if constexpr ((F & kDamping) != 0) memo.damping = effects::damping_coefficient(*c.p, memo.m_star);
-    if constexpr ((F & kMindlin) != 0) memo.mindlin = effects::mindlin_damping_coefficient(*c.p, memo.m_star);
-    if constexpr ((F & kVdw) != 0) {
-      if (c.p->hamaker > 0) {
-        if constexpr (Wall)
-          memo.vdw_min = effects::vdw_sphere_plane(c.p->hamaker, ri, lc.h_min);
-        else
-          memo.vdw_min = effects::vdw_sphere_sphere(c.p->hamaker, ri, rj, lc.h_min);
-      }
-    }
-  }
+  if (!(memo.p == c.p && memo.ri == ri && memo.rj == rj && memo.inv_m == inv_m && memo.mi == mi))
+    refresh_memo<F, Wall>(memo, c.p, ri, rj, inv_m, mi, lc.h_min);
   c.r_star = memo.r_star;
   c.m_star = memo.m_star;
   if constexpr ((F & kHertz) != 0) effects::hertz(c);
@@ -172,6 +154,11 @@ void System::compute_forces() {
   const double* rad = P.radius.data();
   PairMemo memo;  // reset before each loop below: the wall loop computes other constants from the same key
   const LoopConstants lc{options.h_cut, options.h_min, dt_, adaptive()};
+#if DPIFLOW_LANES
+  // four contacts at a time where the CPU has AVX2 (force_lanes.hpp); after a batch the lanes hand back, its
+  // four go through the scalar code
+  constexpr bool kLanes = (F & kHertz) != 0 && (F & (kJkr | kLog)) == 0;
+#endif
   OverlapMax om{max_overlap_ratio_, overlap_i_, overlap_j_, 0.0};
   // small-small pairs from the Verlet list, in two passes: a lean one over every listed pair that keeps those
   // in range (and releases the histories of those that left it), then the contacts
@@ -194,7 +181,22 @@ void System::compute_forces() {
       if constexpr (kHistory)
         if (!in && hist[k].live) release(hist[k], kL ? &list_.log[k] : nullptr, pi[k], pj[k]);
     }
+#if DPIFLOW_LANES
+    std::size_t scalar_until = 0;
+#endif
     for (std::size_t q = 0; q < nn; ++q) {
+#if DPIFLOW_LANES
+      if constexpr (kLanes) {
+        if (lanes_ && q >= scalar_until && q + 4 <= nn) {
+          if (pair_lanes<F>(near + q, memo, lc, om, any_embedded)) {
+            q += 3;
+            continue;
+          }
+          scalar_until = q + 4;
+          ++stats_.lane_handbacks;
+        }
+      }
+#endif
       const auto k = static_cast<std::size_t>(near[q]);
       const auto i = static_cast<std::size_t>(pi[k]), j = static_cast<std::size_t>(pj[k]);
       const double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1],
@@ -223,7 +225,35 @@ void System::compute_forces() {
     const bool fixed_l = P.fixed[L] != 0;
     const double* vl = P.v[L].data();
     const double* wl = P.w[L].data();
+#if DPIFLOW_LANES
+    const CarrierView cv{L,
+                         {xl0, xl1, xl2},
+                         rl,
+                         vl,
+                         wl,
+                         P.inv_mass[L],
+                         P.inv_inertia[L],
+                         P.material[L],
+                         fixed_l,
+                         pinch,
+                         lh.data(),
+                         large_.data(),
+                         l};
+    std::size_t scalar_until = 0;
+#endif
     for (std::size_t i = 0; i < np; ++i) {
+#if DPIFLOW_LANES
+      if constexpr (kLanes) {
+        if (lanes_ && i >= scalar_until && i + 4 <= np) {
+          if (carrier_lanes<F>(i, cv, memo, lc, om)) {
+            i += 3;
+            continue;
+          }
+          scalar_until = i + 4;
+          ++stats_.lane_handbacks;
+        }
+      }
+#endif
       const double d0 = x[3 * i] - xl0, d1 = x[3 * i + 1] - xl1, d2 = x[3 * i + 2] - xl2;
       const double sum_r = rad[i] + rl;
       const double lim = sum_r + range;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -12,6 +13,7 @@
 #include "engine/core/stage.hpp"
 #include "stages/dem/effects/registry.hpp"
 #include "stages/dem/force_loop.hpp"
+#include "stages/dem/integrator_lanes.hpp"
 
 namespace dpiflow::dem {
 namespace {
@@ -168,6 +170,14 @@ void System::init(double dt) {
   to_embed_.clear();
   n_embedded_ = 0;
   pinch_on_ = options.pinch_overlap > 0 && !walls_.empty() && !large_.empty();
+#if defined(__x86_64__) && defined(__GNUC__)
+  // DPIFLOW_LANES=0 in the environment turns them off for a whole run (benchmarks compare the two paths)
+  const char* env = std::getenv("DPIFLOW_LANES");
+  lanes_ = options.lanes && !(env && std::string(env) == "0") && __builtin_cpu_supports("avx2");
+  for (auto& b : body_) b->use_lanes(lanes_);
+#else
+  lanes_ = false;
+#endif
   initialised_ = true;
   for (std::size_t i = 0; i < n; ++i) {  // the force loop accumulates; step() clears after use
     particles.f[i].setZero();
@@ -221,7 +231,14 @@ void System::step() {
   double* t = P.t.data()->data();
   const double* im = P.inv_mass.data();
   const double* ii = P.inv_inertia.data();
-  for (std::size_t i = 0; i < n; ++i) {
+  std::size_t start = 0;  // the particles before it went through the lanes (integrator_lanes.hpp)
+#if DPIFLOW_LANES
+  if (lanes_) {
+    start = n - n % 4;
+    kick_drift_lanes(P, start, hdt, dt);
+  }
+#endif
+  for (std::size_t i = start; i < n; ++i) {
     const double a = hdt * im[i], b = hdt * ii[i];
     double* vi = v + 3 * i;
     double* wi = w + 3 * i;
@@ -247,7 +264,10 @@ void System::step() {
   // the second half-kick; with the adaptive step it also finds the largest speed (adapt_step)
   auto kick = [&](auto track) {
     double v2 = 0;
-    for (std::size_t i = 0; i < n; ++i) {
+#if DPIFLOW_LANES
+    if (lanes_) v2 = kick_lanes(P, start, hdt, decltype(track)::value);
+#endif
+    for (std::size_t i = start; i < n; ++i) {
       const double a = hdt * im[i], b = hdt * ii[i];
       double* vi = v + 3 * i;
       double* wi = w + 3 * i;

@@ -61,6 +61,9 @@ struct SystemOptions {
   double energy_tolerance = 0.01;  // guard: allowed energy growth / energy scale, conservative scenes only
   BodyForceOptions body;           // gravity vector, flow, drag model
   AdaptiveStep adaptive;           // off by default: the step given to init() throughout
+  // The carrier loop four drugs at a time where the CPU has AVX2 (force_lanes.hpp): the same results to
+  // the last bit as the scalar loop. false = the scalar loop only (tests and benchmarks compare the two).
+  bool lanes = true;
 };
 
 struct RunStats {
@@ -68,6 +71,8 @@ struct RunStats {
   long rebuilds = 0;
   double particle_steps = 0;
   double dt_min = 0, dt_max = 0;  // the smallest and largest step taken (the fixed step when not adaptive)
+  long lane_batches = 0;          // batches of four contacts the lanes took (force_lanes.hpp)
+  long lane_handbacks = 0;        // batches they handed back to the scalar loop
 };
 
 class System {
@@ -140,6 +145,14 @@ class System {
   void interact(int i, int j, const double* n, double gap, double rj, const double* vj, const double* wj,
                 double inv_mj, double inv_ij, int mat_j, ContactHistory& h, ContactLogState* lg,
                 PairMemo& memo, const LoopConstants& lc, OverlapMax& om);
+#if defined(__x86_64__) && defined(__GNUC__)
+  template <unsigned F>
+  [[gnu::target("avx2")]] bool carrier_lanes(std::size_t i0, const CarrierView& cv, PairMemo& memo,
+                                             const LoopConstants& lc, OverlapMax& om);
+  template <unsigned F>
+  [[gnu::target("avx2")]] bool pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
+                                          OverlapMax& om, bool any_embedded);
+#endif
 
   std::vector<WallEntry> walls_;
   std::vector<std::string> effect_names_;
@@ -157,6 +170,7 @@ class System {
   std::vector<int> to_embed_;
   int n_embedded_ = 0;
   bool pinch_on_ = false;
+  bool lanes_ = false;  // options.lanes and the CPU has AVX2
   void (System::*force_fn_)() = nullptr;
   double time_ = 0, dt_ = 0, range_ = 0, global_damping_ = 0;
   double approach_ = 0;  // adaptive step: the force loop's largest approach speed, m/s

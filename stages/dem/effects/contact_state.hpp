@@ -2,6 +2,7 @@
 // scalar along n (positive = repulsive on i), the tangential force and rolling torque are vectors.
 #pragma once
 #include <cmath>
+#include <cstddef>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -82,6 +83,27 @@ struct OverlapMax {
   int i = -1, j = 0;
   double approach2 = 0;  // adaptive step: the largest squared speed of approach so far, m^2/s^2
 };
+// The large body of the force loop's carrier loop, for its four-lane form (force_lanes.hpp).
+struct CarrierView {
+  std::size_t index = 0;  // the large body's particle index
+  double x[3] = {0, 0, 0};
+  double r = 0;
+  const double* v = nullptr;
+  const double* w = nullptr;
+  double inv_m = 0, inv_i = 0;
+  int material = 0;
+  bool fixed = false;
+  bool pinch = false;
+  ContactHistory* hist = nullptr;  // its histories, one per particle
+  const int* large = nullptr;      // the large bodies listed before it (a pair of two is visited once)
+  std::size_t n_before = 0;
+  bool large_before(std::size_t i) const {
+    for (std::size_t q = 0; q < n_before; ++q)
+      if (static_cast<std::size_t>(large[q]) == i) return true;
+    return false;
+  }
+};
+
 struct ContactState {
   const PairParams* p = nullptr;
   Vec3 n;             // unit normal, from j to i

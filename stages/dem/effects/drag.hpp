@@ -23,11 +23,17 @@ class Drag : public BodyForce {
   void apply(Particles& p, double t) override;
   // Drag force on a sphere of diameter d moving at v in a fluid moving at u.
   Vec3 force(double d, const Vec3& u, const Vec3& v) const;
+  void use_lanes(bool on) override { lanes_ = on; }
 
  private:
   // uniform and linear-shear flows: the flow velocity computed inline (no virtual call, no FlowSample)
   template <bool Shear, DragModel M>
   void apply_simple(Particles& p) const;
+  // apply_simple<Shear, DiFelice> on particles i .. i+3 of one diameter, none fixed, with that diameter's
+  // factors (drag.cpp); false (nothing changed) when the four are not all of diameter d
+  template <bool Shear>
+  bool di_felice_lanes(Particles& p, std::size_t i, double d, double re_per_s, double f_per_cd,
+                       double slip_f) const;
 
   std::shared_ptr<const FlowField> flow_;
   const UniformFlow* uniform_ = nullptr;
@@ -35,6 +41,7 @@ class Drag : public BodyForce {
   DragModel model_;
   bool cunningham_;
   double lambda_;
+  bool lanes_ = false;
 };
 
 std::unique_ptr<BodyForce> make_drag(const BodyForceOptions& o);

@@ -30,6 +30,9 @@ class LinearShearFlow : public FlowField {
   double shear_rate() const { return u_.norm() / delta_; }
   // Non-virtual, for the drag loop: at(x).u = u_outer() * profile(x), x as 3 packed doubles.
   const Eigen::Vector3d& u_outer() const { return u_; }
+  const Eigen::Vector3d& origin() const { return o_; }
+  const Eigen::Vector3d& normal() const { return n_; }
+  double thickness() const { return delta_; }
   double profile(const double* x) const {
     const double y = (x[0] - o_.x()) * n_.x() + (x[1] - o_.y()) * n_.y() + (x[2] - o_.z()) * n_.z();
     return std::clamp(y / delta_, 0.0, 1.0);
