@@ -102,6 +102,8 @@ int main(int argc, char** argv) {
             << "particle-wall\nloop wall seconds " << sec << ", CPU seconds " << cpu
             << "\nparticle-steps/s (wall) " << s.particles.size() * steps / sec << "\nparticle-steps/s (CPU) "
             << s.particles.size() * steps / cpu << "\nneighbour rebuilds " << s.stats().rebuilds
+            << "\nlane batches " << s.stats().lane_batches << ", handed back " << s.stats().lane_handbacks
+            << " (DPIFLOW_LANES=0: the scalar loops)"
             << "\ndrugs away from the carrier " << free_drugs << ", centres below the wall " << below
             << "\nstate checksum " << std::hex << state_checksum(s.particles) << std::dec << "\n";
   return 0;

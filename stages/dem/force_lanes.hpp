@@ -1,4 +1,4 @@
-// The force loop four contacts at a time (AVX2 lanes) for the Hertz scenes without the contact log: the
+// The force loop four contacts at a time (AVX2 lanes), Hertz or JKR, without the contact log: the
 // carrier loop (four consecutive drugs against a large body) and the listed pairs (four consecutive entries
 // of the in-range list). Included by force_loop.hpp only. The lane functions are target("avx2"), so the
 // portable build keeps its SSE2 baseline and takes them only where the CPU has AVX2 (System::init, `lanes_`).
@@ -21,6 +21,32 @@
 #include "stages/dem/system.hpp"
 
 namespace dpiflow::dem {
+
+// Four contact histories (contact_state.hpp: xi, s at the start, then s_prev, s_prev2, jkr_sf, live) into
+// the lanes, and back: lanes outside `keep` and lanes the kernel left alone store what they held.
+template <bool Jkr>
+[[gnu::target("avx2"), gnu::always_inline]] inline void load_history(const ContactHistory* h0,
+                                                                     const ContactHistory* h1,
+                                                                     const ContactHistory* h2,
+                                                                     const ContactHistory* h3,
+                                                                     lanes::LaneContact& c, __m256d& w4) {
+  lanes::rows4(h0->xi.data(), h1->xi.data(), h2->xi.data(), h3->xi.data(), c.xi0, c.xi1, c.xi2, c.s);
+  if constexpr (Jkr)
+    lanes::rows4(&h0->s_prev, &h1->s_prev, &h2->s_prev, &h3->s_prev, c.s_prev, c.s_prev2, c.jkr_sf, w4);
+}
+template <unsigned F>
+[[gnu::target("avx2"), gnu::always_inline]] inline void store_history(
+    ContactHistory* h0, ContactHistory* h1, ContactHistory* h2, ContactHistory* h3, __m256d keep,
+    const lanes::LaneContact& c, const lanes::LaneResult& r, __m256d w4) {
+  using namespace lanes;
+  constexpr bool kM = (F & kMindlin) != 0, kJ = (F & kJkr) != 0;
+  const __m256d x0 = kM ? pick(keep, r.xi0, c.xi0) : c.xi0, x1 = kM ? pick(keep, r.xi1, c.xi1) : c.xi1,
+                x2 = kM ? pick(keep, r.xi2, c.xi2) : c.xi2, s = kJ ? pick(keep, r.s, c.s) : c.s;
+  store_rows4(h0->xi.data(), h1->xi.data(), h2->xi.data(), h3->xi.data(), x0, x1, x2, s);
+  if constexpr (kJ)
+    store_rows4(&h0->s_prev, &h1->s_prev, &h2->s_prev, &h3->s_prev, pick(keep, r.s_prev, c.s_prev),
+                pick(keep, r.s_prev2, c.s_prev2), pick(keep, r.jkr_sf, c.jkr_sf), w4);
+}
 
 // The running maxima of the guard and the adaptive step over four lanes, as the scalar loop's turns would
 // leave them. approach: the candidates (< 0 = none, as lane_kernel gives them), exact in any order since
@@ -56,8 +82,9 @@ template <unsigned F>
 [[gnu::target("avx2")]] bool System::carrier_lanes(std::size_t i0, const CarrierView& cv, PairMemo& memo,
                                                    const LoopConstants& lc, OverlapMax& om) {
   using namespace lanes;
-  static_assert((F & kHertz) != 0 && (F & (kJkr | kLog)) == 0, "the lanes cover the Hertz kernel only");
-  constexpr bool kHistory = (F & kMindlin) != 0;
+  static_assert((F & (kHertz | kJkr)) != 0 && (F & kLog) == 0, "the lanes cover Hertz and JKR, no log");
+  constexpr bool kHistory = (F & (kMindlin | kJkr)) != 0;
+  constexpr bool kJ = (F & kJkr) != 0;
   auto& P = particles;
   const double* rad = P.radius.data() + i0;
   ContactHistory* hist = cv.hist + i0;
@@ -119,7 +146,10 @@ template <unsigned F>
       return true;
     }
   }
+  if (kJ && !(p->work > 0)) return false;  // JKR without adhesion: the scalar loop's Hertz branch
   LaneContact c;
+  const __m256d act = mask(active);
+  c.use = act;
   const __m256d dist = sqrt(dd);
   const __m256d inv = div(set1(1.0), dist);
   c.n0 = mul(d0, inv);
@@ -135,10 +165,8 @@ template <unsigned F>
   c.wj1 = set1(cv.w[1]);
   c.wj2 = set1(cv.w[2]);
   if constexpr ((F & kRolling) != 0) c.iis = add(_mm256_loadu_pd(P.inv_inertia.data() + i0), set1(cv.inv_i));
-  [[maybe_unused]] __m256d s4;  // the field after the spring, stored back as it was
-  if constexpr ((F & kMindlin) != 0)
-    rows4(hist[0].xi.data(), hist[1].xi.data(), hist[2].xi.data(), hist[3].xi.data(), c.xi0, c.xi1, c.xi2,
-          s4);
+  [[maybe_unused]] __m256d w4;  // the word after jkr_sf (live), stored back as it was
+  if constexpr (kHistory) load_history<kJ>(hist, hist + 1, hist + 2, hist + 3, c, w4);
   LaneResult r;
   lane_kernel<F>(c, memo, *p, lc, r);
   const int touching = bits(r.touch) & active;
@@ -147,7 +175,6 @@ template <unsigned F>
       for (int k = 0; k < 4; ++k)
         if ((active & ~touching & (1 << k)) && hist[k].live) return false;  // to release
   // the drugs' forces and torques: their own lanes
-  const __m256d act = mask(active);
   {
     double* fp = P.f[0].data() + 3 * i0;
     __m256d a0, a1, a2;
@@ -160,11 +187,9 @@ template <unsigned F>
     load3(tp, a0, a1, a2);
     store3(tp, pick(act, add(a0, r.ti0), a0), pick(act, add(a1, r.ti1), a1), pick(act, add(a2, r.ti2), a2));
   }
-  // the springs (those of lanes not touching come back as they were, and those of lanes not taken too), the
-  // contacts' flags
-  if constexpr ((F & kMindlin) != 0)
-    store_rows4(hist[0].xi.data(), hist[1].xi.data(), hist[2].xi.data(), hist[3].xi.data(),
-                pick(act, r.xi0, c.xi0), pick(act, r.xi1, c.xi1), pick(act, r.xi2, c.xi2), s4);
+  // the histories (those of lanes not touching come back as they were, and those of lanes not taken too),
+  // the contacts' flags
+  if constexpr (kHistory) store_history<F>(hist, hist + 1, hist + 2, hist + 3, act, c, r, w4);
   for (int k = 0; k < 4; ++k)
     if (touching & (1 << k)) hist[k].live = true;
   // the large body's share, lane by lane in the scalar order
@@ -229,8 +254,9 @@ template <unsigned F>
 [[gnu::target("avx2")]] bool System::pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
                                                 OverlapMax& om, bool any_embedded) {
   using namespace lanes;
-  static_assert((F & kHertz) != 0 && (F & (kJkr | kLog)) == 0, "the lanes cover the Hertz kernel only");
-  constexpr bool kHistory = (F & kMindlin) != 0;
+  static_assert((F & (kHertz | kJkr)) != 0 && (F & kLog) == 0, "the lanes cover Hertz and JKR, no log");
+  constexpr bool kHistory = (F & (kMindlin | kJkr)) != 0;
+  constexpr bool kJ = (F & kJkr) != 0;
   auto& P = particles;
   const int* pi = list_.pi.data();
   const int* pj = list_.pj.data();
@@ -258,8 +284,10 @@ template <unsigned F>
   const __m128i vj = _mm_loadu_si128(reinterpret_cast<const __m128i*>(jj));
   const __m128i vi3 = _mm_add_epi32(_mm_add_epi32(vi, vi), vi),
                 vj3 = _mm_add_epi32(_mm_add_epi32(vj, vj), vj);
+  if (kJ && !(p->work > 0)) return false;  // JKR without adhesion: the scalar loop's Hertz branch
   const double* x = P.x[0].data();
   LaneContact c;
+  c.use = all_ones();
   __m256d xi0, xi1, xi2, xj0, xj1, xj2;
   gather3(x, vi3, xi0, xi1, xi2);
   gather3(x, vj3, xj0, xj1, xj2);
@@ -277,9 +305,8 @@ template <unsigned F>
   gather3(P.w[0].data(), vj3, c.wj0, c.wj1, c.wj2);
   if constexpr ((F & kRolling) != 0)
     c.iis = add(gather(P.inv_inertia.data(), vi), gather(P.inv_inertia.data(), vj));
-  [[maybe_unused]] __m256d s4;
-  if constexpr ((F & kMindlin) != 0)
-    rows4(h[0]->xi.data(), h[1]->xi.data(), h[2]->xi.data(), h[3]->xi.data(), c.xi0, c.xi1, c.xi2, s4);
+  [[maybe_unused]] __m256d w4;
+  if constexpr (kHistory) load_history<kJ>(h[0], h[1], h[2], h[3], c, w4);
   LaneResult r;
   lane_kernel<F>(c, memo, *p, lc, r);
   const int touching = bits(r.touch);
@@ -287,8 +314,7 @@ template <unsigned F>
     if (touching != 0xF)
       for (int l = 0; l < 4; ++l)
         if (!(touching & (1 << l)) && h[l]->live) return false;  // to release
-  if constexpr ((F & kMindlin) != 0)
-    store_rows4(h[0]->xi.data(), h[1]->xi.data(), h[2]->xi.data(), h[3]->xi.data(), r.xi0, r.xi1, r.xi2, s4);
+  if constexpr (kHistory) store_history<F>(h[0], h[1], h[2], h[3], all_ones(), c, r, w4);
   for (int l = 0; l < 4; ++l)
     if (touching & (1 << l)) h[l]->live = true;
   if (any_embedded) {

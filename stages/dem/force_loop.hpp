@@ -157,7 +157,7 @@ void System::compute_forces() {
 #if DPIFLOW_LANES
   // four contacts at a time where the CPU has AVX2 (force_lanes.hpp); after a batch the lanes hand back, its
   // four go through the scalar code
-  constexpr bool kLanes = (F & kHertz) != 0 && (F & (kJkr | kLog)) == 0;
+  constexpr bool kLanes = (F & (kHertz | kJkr)) != 0 && (F & kLog) == 0;
 #endif
   OverlapMax om{max_overlap_ratio_, overlap_i_, overlap_j_, 0.0};
   // small-small pairs from the Verlet list, in two passes: a lean one over every listed pair that keeps those

@@ -1,13 +1,16 @@
-// The Hertz contact kernel on four contacts at once (AVX2 lanes), for the force loop's lanes
+// The contact kernel (Hertz or JKR) on four contacts at once (AVX2 lanes), for the force loop's lanes
 // (force_lanes.hpp): System::interact<F, false> of force_loop.hpp with every branch turned into a blend of
 // both of its sides and every operation in the scalar code's order, so that each lane gives the scalar
 // kernel's bits (add, sub, mul, div and sqrt are correctly rounded, whether scalar or packed; the portable
-// build has no fused multiply-add). The effects' scalar sources are the reference: hertz.hpp, damping.hpp,
-// mindlin.hpp (mindlin_xyz), rolling.hpp (rolling_xyz), vdw.hpp (vdw_sphere_sphere). It reads and writes no
-// memory: the callers load the contacts and store the results in the scalar order.
+// build has no fused multiply-add). The effects' scalar sources are the reference: hertz.hpp, jkr.hpp,
+// damping.hpp, mindlin.hpp (mindlin_xyz), rolling.hpp (rolling_xyz), vdw.hpp (vdw_sphere_sphere). It reads
+// and writes no memory: the callers load the contacts and store the results in the scalar order.
 #pragma once
 #include "stages/dem/lane_ops.hpp"
 #if DPIFLOW_LANES
+#include <cmath>
+#include <numbers>
+
 #include "stages/dem/effects/contact_state.hpp"
 #include "stages/dem/effects/flags.hpp"
 #include "stages/dem/effects/rolling.hpp"
@@ -19,19 +22,82 @@ struct LaneContact {  // four contacts i-j, one per lane; n from j to i
   __m256d n0, n1, n2, gap;
   __m256d vi0, vi1, vi2, wi0, wi1, wi2;
   __m256d vj0, vj1, vj2, wj0, wj1, wj2;
-  __m256d iis;            // 1/I_i + 1/I_j (rolling)
-  __m256d xi0, xi1, xi2;  // the tangential springs (Mindlin)
+  __m256d iis;                         // 1/I_i + 1/I_j (rolling)
+  __m256d xi0, xi1, xi2;               // the tangential springs (Mindlin)
+  __m256d s, s_prev, s_prev2, jkr_sf;  // the JKR history (contact_state.hpp, ContactHistory)
+  __m256d use;                         // JKR: the lanes to solve (the others may hold anything)
 };
 
 struct LaneResult {
-  __m256d touch;          // lanes in contact (hertz.hpp: unless delta <= 0)
-  __m256d delta;          // overlap
-  __m256d f0, f1, f2;     // force on i (minus on j)
-  __m256d ti0, ti1, ti2;  // torque on i: r_i q + m_r
-  __m256d tj0, tj1, tj2;  // torque on j: r_j q - m_r
-  __m256d xi0, xi1, xi2;  // the springs after the step (lanes not touching: as they were)
-  __m256d approach;       // the adaptive step's candidate for the largest squared approach speed; < 0 = none
+  __m256d touch;                       // lanes in contact (hertz.hpp: unless delta <= 0)
+  __m256d delta;                       // overlap
+  __m256d f0, f1, f2;                  // force on i (minus on j)
+  __m256d ti0, ti1, ti2;               // torque on i: r_i q + m_r
+  __m256d tj0, tj1, tj2;               // torque on j: r_j q - m_r
+  __m256d xi0, xi1, xi2;               // the springs after the step (lanes not touching: as they were)
+  __m256d s, s_prev, s_prev2, jkr_sf;  // JKR: the history after the step (lanes not touching: as it was)
+  __m256d approach;  // the adaptive step's candidate for the largest squared approach speed; < 0 = none
 };
+
+// jkr.hpp (jkr, jkr_root) on the lanes of c.use with an adhesive pair (p.work > 0): contact forms at delta >=
+// 0 and lasts while delta >= delta_f; the root by the same Newton steps from the same start, each lane
+// stopping where the scalar solver returns. A lane whose contact breaks (delta < delta_f) comes out not
+// touching with its history as it was: the caller hands such a batch back (a live history to release).
+DPIFLOW_AVX2 void jkr_lanes(const LaneContact& c, __m256d delta, double r_star, const PairParams& p,
+                            LaneResult& out, __m256d& touch, __m256d& a, __m256d& sqrt_a, __m256d& load,
+                            __m256d& fn) {
+  const __m256d zero = _mm256_setzero_pd();
+  const double rc = r_star * p.jkr_c;
+  const __m256d vrc = set1(rc);
+  // s_f is cached per contact; a contact that forms (s <= 0) or has none computes it
+  const __m256d fresh = both(c.use, either(le(c.s, zero), le(c.jkr_sf, zero)));
+  const __m256d s_f = bits(fresh) ? pick(fresh, set1(std::cbrt(rc * 0.25)), c.jkr_sf) : c.jkr_sf;
+  const __m256d apart = both(le(c.s, zero), lt(delta, zero));  // not in contact
+  const __m256d broken = lt(delta, mul(set1(-0.75 * p.jkr_c), s_f));
+  touch = _mm256_andnot_pd(either(apart, broken), c.use);
+  // the start: the quadratic (or linear) extrapolation of the last roots when it lies above s_f
+  const __m256d e = pick(gt(c.s_prev2, zero), add(mul(set1(3.0), sub(c.s, c.s_prev)), c.s_prev2),
+                         sub(mul(set1(2.0), c.s), c.s_prev));
+  __m256d s = pick(both(gt(c.s_prev, zero), gt(e, s_f)), e, c.s);
+  // jkr_root: a start not above s_f begins from cbrt(rc) + (R* max(delta, 0))^(1/4)
+  const __m256d rd = mul(set1(r_star), delta);
+  const __m256d cold = both(touch, _mm256_cmp_pd(s, s_f, _CMP_NGT_UQ));
+  if (bits(cold)) {
+    const __m256d dpos = pick(lt(delta, zero), zero, delta);
+    s = pick(cold, add(add(set1(std::cbrt(rc)), sqrt(sqrt(mul(set1(r_star), dpos)))), set1(1e-300)), s);
+  }
+  __m256d root = s;
+  int open = bits(touch);
+  for (int it = 0; it < 60 && open; ++it) {
+    const __m256d on = mask(open);
+    const __m256d s2 = mul(s, s);
+    const __m256d fp = sub(mul(mul(set1(4.0), s2), s), vrc);
+    const __m256d flat = both(on, le(fp, zero));  // returns s_f
+    const __m256d ds = div(sub(sub(mul(s2, s2), mul(vrc, s)), rd), fp);
+    const __m256d sn = sub(s, ds);
+    const __m256d below = _mm256_andnot_pd(flat, both(on, lt(sn, s_f)));  // returns s_f
+    const __m256d conv =
+        _mm256_andnot_pd(either(flat, below),
+                         both(on, le(mul(mul(mul(set1(6.0), s2), ds), ds), mul(mul(set1(1e-13), sn), fp))));
+    root = pick(either(flat, below), s_f, root);
+    const __m256d moved = _mm256_andnot_pd(either(flat, below), on);
+    s = pick(moved, sn, s);
+    root = pick(moved, sn, root);
+    open &= ~bits(either(either(flat, below), conv));
+  }
+  sqrt_a = root;
+  a = mul(root, root);
+  const __m256d s3 = mul(a, root);
+  const __m256d f =
+      sub(div(mul(mul(set1((4.0 / 3.0) * p.e_star), s3), s3), set1(r_star)), mul(set1(p.jkr_k), s3));
+  fn = pick(touch, add(zero, f), zero);  // 0 + f, as the scalar c.fn += f
+  const __m256d lf = add(f, set1(3 * std::numbers::pi * p.work * r_star));
+  load = _mm256_andnot_pd(set1(-0.0), lf);  // |F + 2 F_c|
+  out.s = pick(touch, root, c.s);
+  out.s_prev = pick(touch, c.s, c.s_prev);
+  out.s_prev2 = pick(touch, c.s_prev, c.s_prev2);
+  out.jkr_sf = pick(touch, s_f, c.jkr_sf);
+}
 
 // memo: the pair constants for (p, ri, rj, 1/m_i + 1/m_j), the same in all four lanes.
 template <unsigned F>
@@ -42,12 +108,17 @@ DPIFLOW_AVX2 void lane_kernel(const LaneContact& c, const PairMemo& memo, const 
   const __m256d n0 = c.n0, n1 = c.n1, n2 = c.n2;
   const __m256d delta = neg(c.gap);
   r.delta = delta;
-  const __m256d touch = nle(delta, zero);
+  __m256d touch, a, sqrt_a, load, fn;
+  if constexpr ((F & kJkr) != 0) {
+    jkr_lanes(c, delta, memo.r_star, p, r, touch, a, sqrt_a, load, fn);
+  } else {
+    touch = nle(delta, zero);
+    a = sqrt(mul(set1(memo.r_star), delta));
+    sqrt_a = sqrt(a);
+    load = mul(mul(set1((4.0 / 3.0) * p.e_star), a), delta);
+    fn = pick(touch, load, zero);
+  }
   r.touch = touch;
-  const __m256d a = sqrt(mul(set1(memo.r_star), delta));
-  const __m256d sqrt_a = sqrt(a);
-  const __m256d load = mul(mul(set1((4.0 / 3.0) * p.e_star), a), delta);
-  __m256d fn = pick(touch, load, zero);
   // relative velocity at the contact point: v_i - v_j - (r_i w_i + r_j w_j) x n
   const __m256d vri = set1(ri), vrj = set1(rj);
   const __m256d s0 = add(mul(vri, c.wi0), mul(vrj, c.wj0));
@@ -59,7 +130,8 @@ DPIFLOW_AVX2 void lane_kernel(const LaneContact& c, const PairMemo& memo, const 
   const __m256d vn = dot(vr0, vr1, vr2, n0, n1, n2);
   r.approach = set1(-1.0);
   if (lc.watch_approach) {
-    const __m256d u = mul(mul(mul(set1(0.8), load), delta), set1(memo.inv_m));
+    __m256d u = mul(mul(mul(set1(0.8), load), delta), set1(memo.inv_m));
+    if constexpr ((F & kJkr) != 0) u = pick(lt(zero, u), u, zero);  // std::max(0.0, u)
     const __m256d in_contact = add(mul(vn, vn), u);
     const __m256d ap = dot(sub(c.vj0, c.vi0), sub(c.vj1, c.vi1), sub(c.vj2, c.vi2), n0, n1, n2);
     r.approach = pick(touch, in_contact, pick(gt(ap, zero), mul(ap, ap), r.approach));

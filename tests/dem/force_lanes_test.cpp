@@ -27,9 +27,10 @@ using testing::material;
 // 400 more on top of them,
 // 15 m/s at 45 deg towards the floor from 0.3 um above it, random drug velocities and spins on top.
 void coated_carrier(System& s, const std::vector<std::string>& effects, bool adaptive) {
-  const int mc = s.materials.add(material(1e8, 0.3, 1590, 0.4, 0.3, 0.3, 3e-20, 0.02));
-  const int md = s.materials.add(material(1e8, 0.3, 1490, 0.4, 0.3, 0.3, 3e-20, 0.02));
-  const int mw = s.materials.add(material(1e8, 0.3, 2500, 0.4, 0.3, 0.3, 3e-20, 0.02));
+  // Hamaker 3e-20 J for vdW, surface energy 0.05 J/m^2 for JKR
+  const int mc = s.materials.add(material(1e8, 0.3, 1590, 0.4, 0.3, 0.3, 3e-20, 0.02, 0.05));
+  const int md = s.materials.add(material(1e8, 0.3, 1490, 0.4, 0.3, 0.3, 3e-20, 0.02, 0.05));
+  const int mw = s.materials.add(material(1e8, 0.3, 2500, 0.4, 0.3, 0.3, 3e-20, 0.02, 0.05));
   const double rc = 50e-6, rd = 1e-6;
   const Vec3 c(0, 0, rc + 0.3e-6);
   const Vec3 v(15 * std::cos(std::numbers::pi / 4), 0, -15 * std::sin(std::numbers::pi / 4));
@@ -145,8 +146,9 @@ TEST_F(Lanes, TheImpactStagesEffectsGiveTheScalarLoopsBits) {
 }
 
 TEST_F(Lanes, AJkrSceneGivesTheScalarLoopsBits) {
-  // the force loop's lanes cover Hertz only; the integrator's and the drag's run in every scene
-  expect_bitwise_equal({"jkr", "damping", "mindlin", "drag"}, true, 300, false);
+  // the Newton root per lane: the same steps, each lane stopping where the scalar solver returns
+  expect_bitwise_equal({"jkr", "damping", "mindlin", "drag"}, true, 300);
+  expect_bitwise_equal({"jkr", "damping", "mindlin", "rolling"}, false, 300);
 }
 
 TEST_F(Lanes, EachSubsetOfTheHertzEffectsGivesTheScalarLoopsBits) {
