@@ -1,0 +1,86 @@
+#!/usr/bin/env python3
+"""Mutation check of the force loop's lanes (stages/dem/lane_kernel.hpp, force_lanes.hpp, integrator_lanes.hpp,
+effects/drag.cpp): each mutation below breaks one branch or one ordering of the lane code; the bit-for-bit
+comparison in tests/dem/force_lanes_test.cpp (Lanes.*) has to fail for it ("CAUGHT"). A mutation it does not
+notice ("SURVIVED") is a path the test scene does not reach. Not part of ctest (each mutation rebuilds
+test_dem, ~1.5 min).
+
+    cp -r REPO /tmp/lanes-src && cmake -S /tmp/lanes-src -B /tmp/lanes-build -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    python3 tests/dem/lanes_mutations.py /tmp/lanes-src /tmp/lanes-build [NAME ...]
+
+It edits the copy in SRC (restoring each file after its mutation), never the repository it is run from.
+"""
+import subprocess
+import sys
+
+if len(sys.argv) < 3:
+    sys.exit(__doc__)
+SRC, BUILD = sys.argv[1], sys.argv[2]
+S = SRC + '/stages/dem/'
+K = S + 'lane_kernel.hpp'
+L = S + 'force_lanes.hpp'
+I = S + 'integrator_lanes.hpp'
+D = S + 'effects/drag.cpp'
+# (file, name, original text, mutated text)
+M=[
+ (L,'pair-backed','if (embedded_[i]) backed_[j] = 1;\n        if (embedded_[j]) backed_[i] = 1;','(void)i;\n        (void)j;'),
+ (L,'pair-torque-j','tpj[1] += tj[1][l];','tpj[1] += ti[1][l];'),
+ (L,'pair-order','    fj[0] -= f[0][l];','    fj[0] = fj[0] - f[0][l] * 1.0000000000000002;'),
+ (L,'carrier-order','fl[0] = minus_in_order(fl[0], r.f0);','fl[0] = fl[0] - max_of(r.f0) * 4;'),
+ (L,'fast-key','if (bits(same) == 0xF) active = 0xF;','(void)same;\n      active = 0xF;'),
+ (L,'approach-max','if (m >= 0) om.approach2 = std::max(om.approach2, m);','if (m >= 0) om.approach2 = std::max(om.approach2, 0.999 * m);'),
+ (L,'inactive-spring','pick(keep, r.xi0, c.xi0)','r.xi0'),
+ (L,'all-out-release','if (hist[0].live || hist[1].live || hist[2].live || hist[3].live) return false;','(void)0;'),
+ (K,'vdw-beyond','add(add(h, vri), vrj)','add(vri, vrj)'),
+ (K,'jkr-guess','add(mul(set1(3.0), sub(c.s, c.s_prev)), c.s_prev2)','add(mul(set1(2.0), sub(c.s, c.s_prev)), c.s_prev2)'),
+ (K,'jkr-conv','mul(mul(set1(1e-13), sn), fp)','mul(mul(set1(1e-10), sn), fp)'),
+ (K,'jkr-load','set1(3 * std::numbers::pi * p.work * r_star)','set1(2 * std::numbers::pi * p.work * r_star)'),
+ (K,'jkr-shift','out.s_prev2 = pick(touch, c.s_prev, c.s_prev2);','out.s_prev2 = c.s_prev2;'),
+ (K,'jkr-cold','set1(1e-300)','set1(1e-9)'),
+ (D,'drag','div(set1(4.8), sqrt(re))','div(set1(4.81), sqrt(re))'),
+ (I,'integrator','store3(x + o, add(x0, mul(d, v0)), add(x1, mul(d, v1)), add(x2, mul(d, v2)));','store3(x + o, add(x0, mul(d, v0)), add(x1, mul(d, v2)), add(x2, mul(d, v2)));'),
+ (I,'kick-max','m = pick(gt(s, m), s, m);','m = s;'),
+]
+M += [
+ (K,'stick','sub(mul(nfs, x0), mul(fd, vt0))','sub(mul(nfs, x0), mul(fd, vt1))'),
+ (K,'slip','mul(nfc, c0)','mul(nfc, x0)'),
+ (K,'slack','f0 = pick(slack, mul(ncd, vt0), f0);','f0 = pick(slack, f0, f0);'),
+ (K,'rotation','pick(planar, mul(y0, kr), zero)','pick(planar, y0, zero)'),
+ (K,'rolling-limit','div(wn, q), m)','wn, m)'),
+ (K,'rolling-eps','pick(lt(wn, veps), veps, wn)','pick(lt(wn, veps), wn, wn)'),
+ (K,'vdw-hmin','set1(memo.vdw_min)','set1(memo.vdw_min * 1.0000001)'),
+ (K,'approach-apart','mul(ap, ap), r.approach','ap, r.approach'),
+ (K,'approach-touch','set1(memo.inv_m))','set1(memo.inv_m * 1.01))'),
+ (K,'damping','mul(mul(set1(memo.damping), sqrt_a), vn)','mul(set1(memo.damping), vn)'),
+ (K,'torque','r.ti0 = add(mul(vri, q0), m0);','r.ti0 = sub(mul(vri, q0), m0);'),
+ (K,'carrier-torque','r.tj0 = sub(mul(vrj, q0), m0);','r.tj0 = add(mul(vrj, q0), m0);'),
+ (L,'release-in-range','if ((active & ~touching & (1 << k)) && hist[k].live) return false;','(void)0;'),
+ (L,'release-out','if (kHistory && hist[k].live) return false;','(void)0;'),
+ (L,'pinch','          to_embed_.push_back(static_cast<int>(i));','          (void)0;'),
+ (L,'memo-key','memo.inv_m == inv_m && memo.mi == mi)) {\n        return false;','memo.inv_m == inv_m && memo.mi == mi)) {\n        (void)0;'),
+ (L,'skip-embedded','|| cv.large_before(i) || embedded_[i]) continue;','|| cv.large_before(i)) continue;'),
+ (L,'pair-release','if (!(touching & (1 << l)) && h[l]->live) return false;','(void)0;'),
+ (L,'pair-memo','memo.mi == mi)) {\n      return false;','memo.mi == mi)) {\n      (void)0;'),
+]
+only = sys.argv[3:]
+survived = 0
+for F, name, a, b in M:
+    if only and name not in only:
+        continue
+    orig = open(F).read()
+    if orig.count(a) != 1:
+        print(name, 'PATTERN NOT FOUND ONCE', orig.count(a), flush=True)
+        continue
+    try:
+        open(F, 'w').write(orig.replace(a, b))
+        r = subprocess.run(['cmake', '--build', BUILD, '-j2', '--target', 'test_dem'], capture_output=True, text=True)
+        if r.returncode:
+            print(name, 'BUILD FAILED', [l for l in r.stdout.splitlines() if 'error' in l][:2], flush=True)
+            continue
+        t = subprocess.run([BUILD + '/tests/test_dem', '--gtest_filter=Lanes*'], capture_output=True, text=True)
+        caught = t.returncode != 0
+        survived += 0 if caught else 1
+        print(name, 'CAUGHT' if caught else 'SURVIVED', flush=True)
+    finally:
+        open(F, 'w').write(orig)
+sys.exit(1 if survived else 0)
