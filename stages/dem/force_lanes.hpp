@@ -207,12 +207,8 @@ template <unsigned F>
     }
   } else {
     alignas(32) double f[3][4], t[3][4];
-    _mm256_store_pd(f[0], r.f0);
-    _mm256_store_pd(f[1], r.f1);
-    _mm256_store_pd(f[2], r.f2);
-    _mm256_store_pd(t[0], r.tj0);
-    _mm256_store_pd(t[1], r.tj1);
-    _mm256_store_pd(t[2], r.tj2);
+    spill3(f, r.f0, r.f1, r.f2);
+    spill3(t, r.tj0, r.tj1, r.tj2);
     for (int k = 0; k < 4; ++k) {
       if (!(active & (1 << k))) continue;
       fl[0] -= f[0][k];
@@ -331,15 +327,9 @@ template <unsigned F>
   lane_maxima(r, touching, 0xF, std::min(memo.ri, memo.rj), ii, jj, lc, om);
   // the forces and torques, pair by pair in the scalar order (a particle may be in more than one lane)
   alignas(32) double f[3][4], ti[3][4], tj[3][4];
-  _mm256_store_pd(f[0], r.f0);
-  _mm256_store_pd(f[1], r.f1);
-  _mm256_store_pd(f[2], r.f2);
-  _mm256_store_pd(ti[0], r.ti0);
-  _mm256_store_pd(ti[1], r.ti1);
-  _mm256_store_pd(ti[2], r.ti2);
-  _mm256_store_pd(tj[0], r.tj0);
-  _mm256_store_pd(tj[1], r.tj1);
-  _mm256_store_pd(tj[2], r.tj2);
+  spill3(f, r.f0, r.f1, r.f2);
+  spill3(ti, r.ti0, r.ti1, r.ti2);
+  spill3(tj, r.tj0, r.tj1, r.tj2);
   for (int l = 0; l < 4; ++l) {
     double* fi = P.f[static_cast<std::size_t>(ii[l])].data();
     double* fj = P.f[static_cast<std::size_t>(jj[l])].data();

@@ -9,34 +9,40 @@
 
 namespace dpiflow::dem {
 
+// Half a kick of particles i .. i+3: v += (dt/2) f/m, w += (dt/2) t/I; returns the new v in v0, v1, v2.
+[[gnu::target("avx2"), gnu::always_inline]] inline void half_kick(Particles& P, std::size_t i, __m256d hdt,
+                                                                  __m256d& v0, __m256d& v1, __m256d& v2) {
+  using namespace lanes;
+  const std::size_t o = 3 * i;
+  double* v = P.v[0].data() + o;
+  double* w = P.w[0].data() + o;
+  const __m256d a = mul(hdt, _mm256_loadu_pd(P.inv_mass.data() + i));
+  const __m256d b = mul(hdt, _mm256_loadu_pd(P.inv_inertia.data() + i));
+  __m256d f0, f1, f2, w0, w1, w2, t0, t1, t2;
+  load3(v, v0, v1, v2);
+  load3(P.f[0].data() + o, f0, f1, f2);
+  v0 = add(v0, mul(a, f0));
+  v1 = add(v1, mul(a, f1));
+  v2 = add(v2, mul(a, f2));
+  store3(v, v0, v1, v2);
+  load3(w, w0, w1, w2);
+  load3(P.t[0].data() + o, t0, t1, t2);
+  store3(w, add(w0, mul(b, t0)), add(w1, mul(b, t1)), add(w2, mul(b, t2)));
+}
+
 // Particles [0, n4), n4 a multiple of 4: the first half-kick, the drift, and the forces and torques cleared.
 [[gnu::target("avx2")]] inline void kick_drift_lanes(Particles& P, std::size_t n4, double hdt, double dt) {
   using namespace lanes;
-  double* x = P.x[0].data();
-  double* v = P.v[0].data();
-  double* w = P.w[0].data();
-  double* f = P.f[0].data();
-  double* t = P.t[0].data();
-  const double* im = P.inv_mass.data();
-  const double* ii = P.inv_inertia.data();
   const __m256d h = set1(hdt), d = set1(dt), zero = _mm256_setzero_pd();
   for (std::size_t i = 0; i < n4; i += 4) {
     const std::size_t o = 3 * i;
-    const __m256d a = mul(h, _mm256_loadu_pd(im + i)), b = mul(h, _mm256_loadu_pd(ii + i));
-    __m256d v0, v1, v2, f0, f1, f2, w0, w1, w2, t0, t1, t2, x0, x1, x2;
-    load3(v + o, v0, v1, v2);
-    load3(f + o, f0, f1, f2);
-    v0 = add(v0, mul(a, f0));
-    v1 = add(v1, mul(a, f1));
-    v2 = add(v2, mul(a, f2));
-    store3(v + o, v0, v1, v2);
-    load3(w + o, w0, w1, w2);
-    load3(t + o, t0, t1, t2);
-    store3(w + o, add(w0, mul(b, t0)), add(w1, mul(b, t1)), add(w2, mul(b, t2)));
-    load3(x + o, x0, x1, x2);
-    store3(x + o, add(x0, mul(d, v0)), add(x1, mul(d, v1)), add(x2, mul(d, v2)));
-    store3(f + o, zero, zero, zero);
-    store3(t + o, zero, zero, zero);
+    __m256d v0, v1, v2, x0, x1, x2;
+    half_kick(P, i, h, v0, v1, v2);
+    double* x = P.x[0].data() + o;
+    load3(x, x0, x1, x2);
+    store3(x, add(x0, mul(d, v0)), add(x1, mul(d, v1)), add(x2, mul(d, v2)));
+    store3(P.f[0].data() + o, zero, zero, zero);
+    store3(P.t[0].data() + o, zero, zero, zero);
   }
 }
 
@@ -44,27 +50,11 @@ namespace dpiflow::dem {
 // >= +0, so the largest is the same in any order; a NaN is passed over, as std::max(m, NaN) = m does.
 [[gnu::target("avx2")]] inline double kick_lanes(Particles& P, std::size_t n4, double hdt, bool track) {
   using namespace lanes;
-  double* v = P.v[0].data();
-  double* w = P.w[0].data();
-  const double* f = P.f[0].data();
-  const double* t = P.t[0].data();
-  const double* im = P.inv_mass.data();
-  const double* ii = P.inv_inertia.data();
   const __m256d h = set1(hdt);
   __m256d m = _mm256_setzero_pd();
   for (std::size_t i = 0; i < n4; i += 4) {
-    const std::size_t o = 3 * i;
-    const __m256d a = mul(h, _mm256_loadu_pd(im + i)), b = mul(h, _mm256_loadu_pd(ii + i));
-    __m256d v0, v1, v2, f0, f1, f2, w0, w1, w2, t0, t1, t2;
-    load3(v + o, v0, v1, v2);
-    load3(f + o, f0, f1, f2);
-    v0 = add(v0, mul(a, f0));
-    v1 = add(v1, mul(a, f1));
-    v2 = add(v2, mul(a, f2));
-    store3(v + o, v0, v1, v2);
-    load3(w + o, w0, w1, w2);
-    load3(t + o, t0, t1, t2);
-    store3(w + o, add(w0, mul(b, t0)), add(w1, mul(b, t1)), add(w2, mul(b, t2)));
+    __m256d v0, v1, v2;
+    half_kick(P, i, h, v0, v1, v2);
     if (track) {
       const __m256d s = dot(v0, v1, v2, v0, v1, v2);
       m = pick(gt(s, m), s, m);  // (m < s) ? s : m, lane-wise; false for NaN

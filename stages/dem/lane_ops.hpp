@@ -124,6 +124,13 @@ DPIFLOW_AVX2 void store_rows4(double* r0, double* r1, double* r2, double* r3, __
   _mm256_storeu_pd(r3, _mm256_permute2f128_pd(b, d, 0x31));
 }
 
+// The lanes of three registers into rows of out (out[c][k] = lane k of register c), for loops over the lanes.
+DPIFLOW_AVX2 void spill3(double (*out)[4], __m256d a, __m256d b, __m256d c) {
+  _mm256_storeu_pd(out[0], a);
+  _mm256_storeu_pd(out[1], b);
+  _mm256_storeu_pd(out[2], c);
+}
+
 // acc - v[0] - v[1] - v[2] - v[3] and acc + v[0] + ... + v[3], in that order (the scalar loop's)
 DPIFLOW_AVX2 double minus_in_order(double acc, __m256d v) {
   const __m128d lo = _mm256_castpd256_pd128(v), hi = _mm256_extractf128_pd(v, 1);

@@ -61,8 +61,9 @@ struct SystemOptions {
   double energy_tolerance = 0.01;  // guard: allowed energy growth / energy scale, conservative scenes only
   BodyForceOptions body;           // gravity vector, flow, drag model
   AdaptiveStep adaptive;           // off by default: the step given to init() throughout
-  // The carrier loop four drugs at a time where the CPU has AVX2 (force_lanes.hpp): the same results to
-  // the last bit as the scalar loop. false = the scalar loop only (tests and benchmarks compare the two).
+  // The force loop four contacts at a time, the integrator and the drag four particles at a time, where the
+  // CPU has AVX2 (force_lanes.hpp, integrator_lanes.hpp): the same results to the last bit as the scalar
+  // loops. false = the scalar loops only (tests compare the two; DPIFLOW_LANES=0 does the same for a run).
   bool lanes = true;
 };
 

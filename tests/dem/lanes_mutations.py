@@ -38,7 +38,7 @@ M=[
  (K,'jkr-shift','out.s_prev2 = pick(touch, c.s_prev, c.s_prev2);','out.s_prev2 = c.s_prev2;'),
  (K,'jkr-cold','set1(1e-300)','set1(1e-9)'),
  (D,'drag','div(set1(4.8), sqrt(re))','div(set1(4.81), sqrt(re))'),
- (I,'integrator','store3(x + o, add(x0, mul(d, v0)), add(x1, mul(d, v1)), add(x2, mul(d, v2)));','store3(x + o, add(x0, mul(d, v0)), add(x1, mul(d, v2)), add(x2, mul(d, v2)));'),
+ (I,'integrator','store3(x, add(x0, mul(d, v0)), add(x1, mul(d, v1)), add(x2, mul(d, v2)));','store3(x, add(x0, mul(d, v0)), add(x1, mul(d, v2)), add(x2, mul(d, v2)));'),
  (I,'kick-max','m = pick(gt(s, m), s, m);','m = s;'),
 ]
 M += [
