@@ -426,6 +426,22 @@ double System::potential_energy() const {
   return u;
 }
 
+std::uint64_t System::history_checksum() const {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const ContactHistory& c) {
+    const double d[7] = {c.xi.x(), c.xi.y(), c.xi.z(), c.s, c.s_prev, c.s_prev2, c.jkr_sf};
+    const auto* b = reinterpret_cast<const unsigned char*>(d);
+    for (std::size_t k = 0; k < sizeof(d); ++k) h = (h ^ b[k]) * 1099511628211ull;
+    h = (h ^ (c.live ? 1u : 0u)) * 1099511628211ull;
+  };
+  for (const auto& c : list_.hist) mix(c);
+  for (const auto& v : large_hist_)
+    for (const auto& c : v) mix(c);
+  for (const auto& v : wall_hist_)
+    for (const auto& c : v) mix(c);
+  return h;
+}
+
 void System::for_each_near(double range, const std::function<void(int, int, double)>& fn) const {
   const auto& P = particles;
   for (std::size_t k = 0; k < list_.pi.size(); ++k) {

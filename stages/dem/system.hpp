@@ -127,6 +127,10 @@ class System {
   const std::vector<ContactRecord>& contact_log() const { return log_; }
   void close_contact_log();
   const std::vector<int>& large_bodies() const { return large_; }
+  // The contact histories (listed pairs, large bodies, walls; their springs, JKR roots and live flags) hashed
+  // (FNV-1a): two runs that should agree compare their contact state with it
+  // (tests/dem/force_lanes_test.cpp).
+  std::uint64_t history_checksum() const;
   // Particles embedded in a wall by the pinch rule (they are fixed; for_each_near skips them against large
   // bodies).
   bool embedded(std::size_t i) const { return i < embedded_.size() && embedded_[i] != 0; }

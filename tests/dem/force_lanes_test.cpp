@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <numbers>
@@ -89,6 +90,7 @@ std::vector<double> state(const System& s) {
 
 struct Outcome {
   std::vector<double> state;
+  std::uint64_t histories = 0;
   long lane_batches = 0;
   int embedded = 0;
   long steps = 0;
@@ -99,7 +101,7 @@ Outcome run(const std::vector<std::string>& effects, bool adaptive, bool lanes, 
   s.options.lanes = lanes;
   coated_carrier(s, effects, adaptive);
   s.run(steps);
-  return {state(s), s.stats().lane_batches, s.embedded_count(), s.stats().steps};
+  return {state(s), s.history_checksum(), s.stats().lane_batches, s.embedded_count(), s.stats().steps};
 }
 
 bool cpu_has_avx2() {
@@ -125,6 +127,7 @@ void expect_bitwise_equal(const std::vector<std::string>& effects, bool adaptive
   EXPECT_EQ(differ, 0u) << "first difference at value " << first << " (particle " << first / 9
                         << "): " << scalar.state[first] << " against " << lanes.state[first];
   EXPECT_EQ(scalar.embedded, lanes.embedded);
+  EXPECT_EQ(scalar.histories, lanes.histories);  // releases, springs, JKR roots: the contact state too
   for (double v : lanes.state) ASSERT_TRUE(std::isfinite(v));
 }
 
