@@ -54,7 +54,10 @@ void coated_carrier(System& s, const std::vector<std::string>& effects, bool ada
     if (pos.z() < r + 0.05e-6) continue;
     const Vec3 dv(u(rng), u(rng), u(rng));  // up to 0.17 m/s relative to the carrier
     const Vec3 w(2e5 * u(rng), 2e5 * u(rng), 2e5 * u(rng));
-    s.particles.add(pos, 2 * r, 1490, md, v + 0.1 * dv, w);
+    // a band on the upper half leaves the carrier at 0.5-1 m/s, one drug after another (contacts released
+    // beyond the range, also of the last drug of a batch whose other three have gone)
+    const Vec3 away = (k >= 400 && k < 440) ? Vec3((0.5 + 0.0125 * (k - 400)) * dir) : Vec3::Zero();
+    s.particles.add(pos, 2 * r, 1490, md, v + 0.1 * dv + away, w);
     if (k % 3 == 0) continue;
     // a second drug on top of two in three: drug-drug pairs, from 40 nm of overlap to 160 nm apart
     const double gap2 = -40e-9 + 200e-9 * (0.5 + 0.5 * u(rng));
