@@ -112,8 +112,7 @@ template <unsigned F>
     if (emb == 0 && mat[1] == mat[0] && mat[2] == mat[0] && mat[3] == mat[0]) {
       p = &materials.pair(mat[0], cv.material);
       const double ri = rad[0], inv_m = P.inv_mass[i0] + cv.inv_m, mi = P.mass[i0];
-      if (!(memo.p == p && memo.ri == ri && memo.rj == cv.r && memo.inv_m == inv_m && memo.mi == mi))
-        refresh_memo<F, false>(memo, p, ri, cv.r, inv_m, mi, lc.h_min);
+      if (!memo.holds(p, ri, cv.r, inv_m, mi)) refresh_memo<F, false>(memo, p, ri, cv.r, inv_m, mi, lc.h_min);
       const __m256d same =
           both(both(eq(_mm256_loadu_pd(rad), set1(ri)), eq(_mm256_loadu_pd(P.mass.data() + i0), set1(mi))),
                eq(add(_mm256_loadu_pd(P.inv_mass.data() + i0), set1(cv.inv_m)), set1(inv_m)));
@@ -134,9 +133,9 @@ template <unsigned F>
       const double ri = rad[k], inv_m = P.inv_mass[i] + cv.inv_m, mi = P.mass[i];
       if (!p) {
         p = pk;
-        if (!(memo.p == pk && memo.ri == ri && memo.rj == cv.r && memo.inv_m == inv_m && memo.mi == mi))
+        if (!memo.holds(pk, ri, cv.r, inv_m, mi))
           refresh_memo<F, false>(memo, pk, ri, cv.r, inv_m, mi, lc.h_min);
-      } else if (!(memo.p == pk && memo.ri == ri && memo.inv_m == inv_m && memo.mi == mi)) {
+      } else if (!memo.holds(pk, ri, cv.r, inv_m, mi)) {
         return false;
       }
       active |= 1 << k;
@@ -270,17 +269,16 @@ template <unsigned F>
     const double ri = P.radius[i], rj = P.radius[j], inv_m = P.inv_mass[i] + P.inv_mass[j], mi = P.mass[i];
     if (l == 0) {
       p = pk;
-      if (!(memo.p == pk && memo.ri == ri && memo.rj == rj && memo.inv_m == inv_m && memo.mi == mi))
-        refresh_memo<F, false>(memo, pk, ri, rj, inv_m, mi, lc.h_min);
-    } else if (!(memo.p == pk && memo.ri == ri && memo.rj == rj && memo.inv_m == inv_m && memo.mi == mi)) {
+      if (!memo.holds(pk, ri, rj, inv_m, mi)) refresh_memo<F, false>(memo, pk, ri, rj, inv_m, mi, lc.h_min);
+    } else if (!memo.holds(pk, ri, rj, inv_m, mi)) {
       return false;
     }
   }
+  if (kJ && !(p->work > 0)) return false;  // JKR without adhesion: the scalar loop's Hertz branch
   const __m128i vi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ii));
   const __m128i vj = _mm_loadu_si128(reinterpret_cast<const __m128i*>(jj));
   const __m128i vi3 = _mm_add_epi32(_mm_add_epi32(vi, vi), vi),
                 vj3 = _mm_add_epi32(_mm_add_epi32(vj, vj), vj);
-  if (kJ && !(p->work > 0)) return false;  // JKR without adhesion: the scalar loop's Hertz branch
   const double* x = P.x[0].data();
   LaneContact c;
   c.use = all_ones();

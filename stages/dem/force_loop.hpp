@@ -36,8 +36,7 @@ template <unsigned F, bool Wall>
   c.delta = -gap;
   const double inv_m = P.inv_mass[ui] + inv_mj;
   const double mi = P.mass[ui];
-  if (!(memo.p == c.p && memo.ri == ri && memo.rj == rj && memo.inv_m == inv_m && memo.mi == mi))
-    refresh_memo<F, Wall>(memo, c.p, ri, rj, inv_m, mi, lc.h_min);
+  if (!memo.holds(c.p, ri, rj, inv_m, mi)) refresh_memo<F, Wall>(memo, c.p, ri, rj, inv_m, mi, lc.h_min);
   c.r_star = memo.r_star;
   c.m_star = memo.m_star;
   if constexpr ((F & kHertz) != 0) effects::hertz(c);
@@ -225,7 +224,6 @@ void System::compute_forces() {
     const bool fixed_l = P.fixed[L] != 0;
     const double* vl = P.v[L].data();
     const double* wl = P.w[L].data();
-#if DPIFLOW_LANES
     const CarrierView cv{L,
                          {xl0, xl1, xl2},
                          rl,
@@ -239,6 +237,7 @@ void System::compute_forces() {
                          lh.data(),
                          large_.data(),
                          l};
+#if DPIFLOW_LANES
     std::size_t scalar_until = 0;
 #endif
     for (std::size_t i = 0; i < np; ++i) {
@@ -265,12 +264,8 @@ void System::compute_forces() {
       }
       if (i == L) continue;
       if (fixed_l && P.fixed[i]) continue;
-      // a pair of two large bodies is visited once, from the one listed first
-      bool other_large_first = false;
-      for (std::size_t q = 0; q < l; ++q)
-        if (static_cast<std::size_t>(large_[q]) == i) other_large_first = true;
-      if (other_large_first) continue;
-      if (embedded_[i]) continue;  // pressed into the wall: the large body passes over it
+      if (cv.large_before(i)) continue;  // a pair of two large bodies is visited once
+      if (embedded_[i]) continue;        // pressed into the wall: the large body passes over it
       const double dist = root(dd);
       const double inv = 1.0 / dist;
       const double n[3] = {d0 * inv, d1 * inv, d2 * inv};

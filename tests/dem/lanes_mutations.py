@@ -57,10 +57,10 @@ M += [
  (L,'release-in-range','if ((active & ~touching & (1 << k)) && hist[k].live) return false;','(void)0;'),
  (L,'release-out','if (kHistory && hist[k].live) return false;','(void)0;'),
  (L,'pinch','          to_embed_.push_back(static_cast<int>(i));','          (void)0;'),
- (L,'memo-key','memo.inv_m == inv_m && memo.mi == mi)) {\n        return false;','memo.inv_m == inv_m && memo.mi == mi)) {\n        (void)0;'),
+ (L,'memo-key','} else if (!memo.holds(pk, ri, cv.r, inv_m, mi)) {\n        return false;','} else if (!memo.holds(pk, ri, cv.r, inv_m, mi)) {\n        (void)0;'),
  (L,'skip-embedded','|| cv.large_before(i) || embedded_[i]) continue;','|| cv.large_before(i)) continue;'),
  (L,'pair-release','if (!(touching & (1 << l)) && h[l]->live) return false;','(void)0;'),
- (L,'pair-memo','memo.mi == mi)) {\n      return false;','memo.mi == mi)) {\n      (void)0;'),
+ (L,'pair-memo','} else if (!memo.holds(pk, ri, rj, inv_m, mi)) {\n      return false;','} else if (!memo.holds(pk, ri, rj, inv_m, mi)) {\n      (void)0;'),
 ]
 only = sys.argv[3:]
 survived = 0

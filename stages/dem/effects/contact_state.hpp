@@ -68,6 +68,9 @@ struct PairMemo {
   double damping = 0;  // damping_coefficient(p, m*)
   double mindlin = 0;  // mindlin_damping_coefficient(p, m*)
   double vdw_min = 0;  // the vdW force at h_min (when hamaker > 0)
+  bool holds(const PairParams* pk, double ri_, double rj_, double inv_m_, double mi_) const {
+    return p == pk && ri == ri_ && rj == rj_ && inv_m == inv_m_ && mi == mi_;
+  }
 };
 
 // What the force loop's kernel reads and updates besides the pair, as locals of the loop: held in System
@@ -83,7 +86,7 @@ struct OverlapMax {
   int i = -1, j = 0;
   double approach2 = 0;  // adaptive step: the largest squared speed of approach so far, m^2/s^2
 };
-// The large body of the force loop's carrier loop, for its four-lane form (force_lanes.hpp).
+// The large body of the force loop's carrier loop (force_loop.hpp and its four-lane form, force_lanes.hpp).
 struct CarrierView {
   std::size_t index = 0;  // the large body's particle index
   double x[3] = {0, 0, 0};
