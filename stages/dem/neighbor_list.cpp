@@ -61,16 +61,28 @@ void NeighborList::build(const Particles& p, const std::vector<int>& members) {
   mean_ = Vec3::Zero();
   const std::size_t n = members.size();
   x_ref_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) x_ref_[k] = p.x[static_cast<std::size_t>(members[k])];
+  const double* x = p.x.data()->data();
+  const double* rad = p.radius.data();
+  double* xr = x_ref_.data()->data();
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto i = 3 * static_cast<std::size_t>(members[k]);
+    xr[3 * k] = x[i];
+    xr[3 * k + 1] = x[i + 1];
+    xr[3 * k + 2] = x[i + 2];
+  }
   npi_.clear();
   npj_.clear();
   nhist_.clear();
+  nlog_.clear();
+  cut2_.clear();
+  const bool carry_log = log_on_ && log.size() == pi.size();
   if (n >= 2) {
-    double rmax = 0;
-    Vec3 lo = x_ref_[0];
+    double rmax = 0, lo0 = xr[0], lo1 = xr[1], lo2 = xr[2];
     for (std::size_t k = 0; k < n; ++k) {
-      rmax = std::max(rmax, p.radius[static_cast<std::size_t>(members[k])]);
-      lo = lo.cwiseMin(x_ref_[k]);
+      rmax = std::max(rmax, rad[members[k]]);
+      lo0 = std::min(lo0, xr[3 * k]);
+      lo1 = std::min(lo1, xr[3 * k + 1]);
+      lo2 = std::min(lo2, xr[3 * k + 2]);
     }
     const double cs = 2 * rmax + range_ + skin_;
     std::size_t tsize = 1;
@@ -82,27 +94,31 @@ void NeighborList::build(const Particles& p, const std::vector<int>& members) {
     cy_.resize(n);
     cz_.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
-      const Vec3 r = (x_ref_[k] - lo) / cs;
-      cx_[k] = static_cast<long long>(std::floor(r.x()));
-      cy_[k] = static_cast<long long>(std::floor(r.y()));
-      cz_[k] = static_cast<long long>(std::floor(r.z()));
+      cx_[k] = static_cast<long long>(std::floor((xr[3 * k] - lo0) / cs));
+      cy_[k] = static_cast<long long>(std::floor((xr[3 * k + 1] - lo1) / cs));
+      cz_[k] = static_cast<long long>(std::floor((xr[3 * k + 2] - lo2) / cs));
       bucket_of_[k] = static_cast<int>(hash_cell(cx_[k], cy_[k], cz_[k], mask));
       ++cell_start_[static_cast<std::size_t>(bucket_of_[k]) + 1];
     }
     std::partial_sum(cell_start_.begin(), cell_start_.end(), cell_start_.begin());
-    cell_items_.resize(n);
+    // the members bucket by bucket, as packed records (x, y, z, radius + range + skin, particle id); within a
+    // bucket in the members' order, i.e. by ascending id (members are ascending)
+    sorted_.resize(n);
     {
-      std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-      for (std::size_t k = 0; k < n; ++k)
-        cell_items_[static_cast<std::size_t>(fill[static_cast<std::size_t>(bucket_of_[k])]++)] =
-            static_cast<int>(k);
+      fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+      const double extra = range_ + skin_;
+      for (std::size_t k = 0; k < n; ++k) {
+        const auto q = static_cast<std::size_t>(fill_[static_cast<std::size_t>(bucket_of_[k])]++);
+        sorted_[q] = {xr[3 * k], xr[3 * k + 1], xr[3 * k + 2], rad[members[k]] + extra, members[k]};
+      }
     }
-    const double extra = range_ + skin_;
     std::array<std::size_t, 27> buckets{};
-    std::vector<int> found;
     // each bucket once per particle (two neighbour cells may hash to one bucket): stamp_[b] = last k that
     // took it
     stamp_.assign(tsize, -1);
+    const int* start = cell_start_.data();
+    const Slot* slot = sorted_.data();
+    std::size_t o = 0;  // the old list, sorted by (i, j) like the new one: its histories are carried over
     for (std::size_t k = 0; k < n; ++k) {
       std::size_t nb = 0;
       const int kk_stamp = static_cast<int>(k);
@@ -114,49 +130,37 @@ void NeighborList::build(const Particles& p, const std::vector<int>& members) {
             stamp_[b] = kk_stamp;
             buckets[nb++] = b;
           }
-      const auto end = buckets.begin() + static_cast<std::ptrdiff_t>(nb);
       const int i = members[k];
-      const Vec3& xi = x_ref_[k];
-      const double ri = p.radius[static_cast<std::size_t>(i)];
-      found.clear();
-      for (auto b = buckets.begin(); b != end; ++b) {
-        for (int q = cell_start_[*b]; q < cell_start_[*b + 1]; ++q) {
-          const auto kk = static_cast<std::size_t>(cell_items_[static_cast<std::size_t>(q)]);
-          const int j = members[kk];
-          if (j <= i) continue;
-          const double cut = ri + p.radius[static_cast<std::size_t>(j)] + extra;
-          if ((x_ref_[kk] - xi).squaredNorm() < cut * cut) found.push_back(j);
+      const double xi0 = xr[3 * k], xi1 = xr[3 * k + 1], xi2 = xr[3 * k + 2];
+      const double ri = rad[i];
+      found_.clear();
+      for (std::size_t b = 0; b < nb; ++b) {
+        // ids ascend within a bucket: walk down from its end while they exceed i
+        for (int q = start[buckets[b] + 1] - 1; q >= start[buckets[b]] && slot[q].id > i; --q) {
+          const Slot& c = slot[q];
+          const double d0 = c.x - xi0, d1 = c.y - xi1, d2 = c.z - xi2;
+          const double cut = ri + c.r_extra;
+          if (d0 * d0 + d1 * d1 + d2 * d2 < cut * cut) found_.push_back(c.id);
         }
       }
-      std::sort(found.begin(), found.end());
-      for (int j : found) {
+      std::sort(found_.begin(), found_.end());
+      for (int j : found_) {
         npi_.push_back(i);
         npj_.push_back(j);
+        while (o < pi.size() && (pi[o] < i || (pi[o] == i && pj[o] < j))) ++o;
+        const bool carry = o < pi.size() && pi[o] == i && pj[o] == j && history_active(hist[o]);
+        nhist_.push_back(carry ? hist[o] : ContactHistory{});
+        if (log_on_) nlog_.push_back(carry && carry_log ? log[o] : ContactLogState{});
+        const double lim = ri + rad[j] + range_;
+        cut2_.push_back(lim * lim);
       }
-    }
-  }
-  // carry the history over: both lists are sorted by (i, j)
-  nhist_.assign(npi_.size(), ContactHistory{});
-  const bool carry_log = log_on_ && log.size() == pi.size();
-  nlog_.assign(log_on_ ? npi_.size() : 0, ContactLogState{});
-  std::size_t o = 0;
-  for (std::size_t q = 0; q < npi_.size() && o < pi.size(); ++q) {
-    while (o < pi.size() && (pi[o] < npi_[q] || (pi[o] == npi_[q] && pj[o] < npj_[q]))) ++o;
-    if (o < pi.size() && pi[o] == npi_[q] && pj[o] == npj_[q] && history_active(hist[o])) {
-      nhist_[q] = hist[o];
-      if (carry_log) nlog_[q] = log[o];
     }
   }
   pi.swap(npi_);
   pj.swap(npj_);
   hist.swap(nhist_);
   log.swap(nlog_);
-  cut2.resize(pi.size());
-  for (std::size_t k = 0; k < pi.size(); ++k) {
-    const auto i = static_cast<std::size_t>(pi[k]), j = static_cast<std::size_t>(pj[k]);
-    const double lim = p.radius[i] + p.radius[j] + range_;
-    cut2[k] = lim * lim;
-  }
+  cut2.swap(cut2_);
 }
 
 }  // namespace dpiflow::dem

@@ -41,11 +41,17 @@ class NeighborList {
   std::vector<Vec3> x_ref_;
   Vec3 mean_ = Vec3::Zero();  // mean displacement at the last check
   // scratch
-  std::vector<int> cell_start_, cell_items_, bucket_of_, stamp_;
+  struct Slot {               // a member in the bucket-sorted scratch copy
+    double x, y, z, r_extra;  // position, radius + range + skin
+    int id;
+  };
+  std::vector<Slot> sorted_;
+  std::vector<int> cell_start_, fill_, bucket_of_, stamp_, found_;
   std::vector<long long> cx_, cy_, cz_;
   std::vector<int> npi_, npj_;
   std::vector<ContactHistory> nhist_;
   std::vector<ContactLogState> nlog_;
+  std::vector<double> cut2_;
 };
 
 }  // namespace dpiflow::dem
