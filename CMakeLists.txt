@@ -39,6 +39,11 @@ if(DPIFLOW_WERROR)
 endif()
 if(DPIFLOW_NATIVE)
   add_compile_options(-march=native)
+else()
+  # No fused multiply-add in the portable build: its SSE2 code has none, and the AVX-512 lanes' functions,
+  # whose target implies FMA, must give the scalar loops' bits (stages/dem/lane_ops8.hpp), so GCC may not
+  # contract a * b + c there either.
+  add_compile_options(-ffp-contract=off)
 endif()
 if(DPIFLOW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

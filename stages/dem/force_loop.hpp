@@ -5,6 +5,7 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "stages/dem/effects/damping.hpp"
 #include "stages/dem/effects/hertz.hpp"
@@ -154,8 +155,8 @@ void System::compute_forces() {
   PairMemo memo;  // reset before each loop below: the wall loop computes other constants from the same key
   const LoopConstants lc{options.h_cut, options.h_min, dt_, adaptive()};
 #if DPIFLOW_LANES
-  // four contacts at a time where the CPU has AVX2 (force_lanes.hpp); after a batch the lanes hand back, its
-  // four go through the scalar code
+  // eight contacts at a time where the CPU has AVX-512, four where it has AVX2 (force_lanes.hpp); a batch
+  // of eight the lanes hand back goes through them four at a time, a batch of four through the scalar code
   constexpr bool kLanes = (F & (kHertz | kJkr)) != 0 && (F & kLog) == 0;
 #endif
   OverlapMax om{max_overlap_ratio_, overlap_i_, overlap_j_, 0.0};
@@ -181,13 +182,21 @@ void System::compute_forces() {
         if (!in && hist[k].live) release(hist[k], kL ? &list_.log[k] : nullptr, pi[k], pj[k]);
     }
 #if DPIFLOW_LANES
-    std::size_t scalar_until = 0;
+    std::size_t scalar_until = 0, narrow_until = 0;
 #endif
     for (std::size_t q = 0; q < nn; ++q) {
 #if DPIFLOW_LANES
       if constexpr (kLanes) {
-        if (lanes_ && q >= scalar_until && q + 4 <= nn) {
-          if (pair_lanes<F>(near + q, memo, lc, om, any_embedded)) {
+        if (lanes_ == 8 && q >= narrow_until && q + 8 <= nn) {
+          if (pair_lanes<F>(near + q, memo, lc, om, any_embedded, std::integral_constant<int, 8>{})) {
+            q += 7;
+            continue;
+          }
+          narrow_until = q + 8;  // these eight four at a time
+          ++stats_.lane_handbacks;
+        }
+        if (lanes_ >= 4 && q >= scalar_until && q + 4 <= nn) {
+          if (pair_lanes<F>(near + q, memo, lc, om, any_embedded, std::integral_constant<int, 4>{})) {
             q += 3;
             continue;
           }
@@ -238,13 +247,21 @@ void System::compute_forces() {
                          large_.data(),
                          l};
 #if DPIFLOW_LANES
-    std::size_t scalar_until = 0;
+    std::size_t scalar_until = 0, narrow_until = 0;
 #endif
     for (std::size_t i = 0; i < np; ++i) {
 #if DPIFLOW_LANES
       if constexpr (kLanes) {
-        if (lanes_ && i >= scalar_until && i + 4 <= np) {
-          if (carrier_lanes<F>(i, cv, memo, lc, om)) {
+        if (lanes_ == 8 && i >= narrow_until && i + 8 <= np) {
+          if (carrier_lanes<F>(i, cv, memo, lc, om, std::integral_constant<int, 8>{})) {
+            i += 7;
+            continue;
+          }
+          narrow_until = i + 8;
+          ++stats_.lane_handbacks;
+        }
+        if (lanes_ >= 4 && i >= scalar_until && i + 4 <= np) {
+          if (carrier_lanes<F>(i, cv, memo, lc, om, std::integral_constant<int, 4>{})) {
             i += 3;
             continue;
           }

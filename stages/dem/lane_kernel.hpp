@@ -1,12 +1,12 @@
-// The contact kernel (Hertz or JKR) on four contacts at once (AVX2 lanes), for the force loop's lanes
-// (force_lanes.hpp): System::interact<F, false> of force_loop.hpp with every branch turned into a blend of
-// both of its sides and every operation in the scalar code's order, so that each lane gives the scalar
-// kernel's bits (add, sub, mul, div and sqrt are correctly rounded, whether scalar or packed; the portable
-// build has no fused multiply-add). The effects' scalar sources are the reference: hertz.hpp, jkr.hpp,
-// damping.hpp, mindlin.hpp (mindlin_xyz), rolling.hpp (rolling_xyz), vdw.hpp (vdw_sphere_sphere). It reads
-// and writes no memory: the callers load the contacts and store the results in the scalar order.
+// The contact kernel (Hertz or JKR) on four contacts at once (AVX2 lanes) or eight (AVX-512), for the force
+// loop's lanes (force_lanes.hpp): System::interact<F, false> of force_loop.hpp with every branch turned into
+// a blend of both of its sides and every operation in the scalar code's order, so that each lane gives the
+// scalar kernel's bits (add, sub, mul, div and sqrt are correctly rounded, whether scalar or packed; the
+// portable build has no fused multiply-add). The effects' scalar sources are the reference: hertz.hpp,
+// jkr.hpp, damping.hpp, mindlin.hpp (mindlin_xyz), rolling.hpp (rolling_xyz), vdw.hpp (vdw_sphere_sphere). It
+// reads and writes no memory: the callers load the contacts and store the results in the scalar order.
 #pragma once
-#include "stages/dem/lane_ops.hpp"
+#include "stages/dem/lane_ops8.hpp"
 #if DPIFLOW_LANES
 #include <cmath>
 #include <numbers>
@@ -16,225 +16,16 @@
 #include "stages/dem/effects/rolling.hpp"
 #include "stages/dem/material.hpp"
 
-namespace dpiflow::dem::lanes {
+// The code is in lane_kernel.inc, once for both widths.
+namespace dpiflow::dem::lanes::w4 {
+#define DPIFLOW_LANE_FN DPIFLOW_AVX2
+#include "stages/dem/lane_kernel.inc"
+#undef DPIFLOW_LANE_FN
+}  // namespace dpiflow::dem::lanes::w4
 
-struct LaneContact {  // four contacts i-j, one per lane; n from j to i
-  __m256d n0, n1, n2, gap;
-  __m256d vi0, vi1, vi2, wi0, wi1, wi2;
-  __m256d vj0, vj1, vj2, wj0, wj1, wj2;
-  __m256d iis;                         // 1/I_i + 1/I_j (rolling)
-  __m256d xi0, xi1, xi2;               // the tangential springs (Mindlin)
-  __m256d s, s_prev, s_prev2, jkr_sf;  // the JKR history (contact_state.hpp, ContactHistory)
-  __m256d use;                         // JKR: the lanes to solve (the others may hold anything)
-};
-
-struct LaneResult {
-  __m256d touch;                       // lanes in contact (hertz.hpp: unless delta <= 0)
-  __m256d delta;                       // overlap
-  __m256d f0, f1, f2;                  // force on i (minus on j)
-  __m256d ti0, ti1, ti2;               // torque on i: r_i q + m_r
-  __m256d tj0, tj1, tj2;               // torque on j: r_j q - m_r
-  __m256d xi0, xi1, xi2;               // the springs after the step (lanes not touching: as they were)
-  __m256d s, s_prev, s_prev2, jkr_sf;  // JKR: the history after the step (lanes not touching: as it was)
-  __m256d approach;  // the adaptive step's candidate for the largest squared approach speed; < 0 = none
-};
-
-// jkr.hpp (jkr, jkr_root) on the lanes of c.use with an adhesive pair (p.work > 0): contact forms at delta >=
-// 0 and lasts while delta >= delta_f; the root by the same Newton steps from the same start, each lane
-// stopping where the scalar solver returns. A lane whose contact breaks (delta < delta_f) comes out not
-// touching with its history as it was: the caller hands such a batch back (a live history to release).
-DPIFLOW_AVX2 void jkr_lanes(const LaneContact& c, __m256d delta, double r_star, const PairParams& p,
-                            LaneResult& out, __m256d& touch, __m256d& a, __m256d& sqrt_a, __m256d& load,
-                            __m256d& fn) {
-  const __m256d zero = _mm256_setzero_pd();
-  const double rc = r_star * p.jkr_c;
-  const __m256d vrc = set1(rc);
-  // s_f is cached per contact; a contact that forms (s <= 0) or has none computes it
-  const __m256d fresh = both(c.use, either(le(c.s, zero), le(c.jkr_sf, zero)));
-  const __m256d s_f = bits(fresh) ? pick(fresh, set1(std::cbrt(rc * 0.25)), c.jkr_sf) : c.jkr_sf;
-  const __m256d apart = both(le(c.s, zero), lt(delta, zero));  // not in contact
-  const __m256d broken = lt(delta, mul(set1(-0.75 * p.jkr_c), s_f));
-  touch = _mm256_andnot_pd(either(apart, broken), c.use);
-  // the start: the quadratic (or linear) extrapolation of the last roots when it lies above s_f
-  const __m256d e = pick(gt(c.s_prev2, zero), add(mul(set1(3.0), sub(c.s, c.s_prev)), c.s_prev2),
-                         sub(mul(set1(2.0), c.s), c.s_prev));
-  __m256d s = pick(both(gt(c.s_prev, zero), gt(e, s_f)), e, c.s);
-  // jkr_root: a start not above s_f begins from cbrt(rc) + (R* max(delta, 0))^(1/4)
-  const __m256d rd = mul(set1(r_star), delta);
-  const __m256d cold = both(touch, _mm256_cmp_pd(s, s_f, _CMP_NGT_UQ));
-  if (bits(cold)) {
-    const __m256d dpos = pick(lt(delta, zero), zero, delta);
-    s = pick(cold, add(add(set1(std::cbrt(rc)), sqrt(sqrt(mul(set1(r_star), dpos)))), set1(1e-300)), s);
-  }
-  __m256d root = s;
-  int open = bits(touch);
-  for (int it = 0; it < 60 && open; ++it) {
-    const __m256d on = mask(open);
-    const __m256d s2 = mul(s, s);
-    const __m256d fp = sub(mul(mul(set1(4.0), s2), s), vrc);
-    const __m256d flat = both(on, le(fp, zero));  // returns s_f
-    const __m256d ds = div(sub(sub(mul(s2, s2), mul(vrc, s)), rd), fp);
-    const __m256d sn = sub(s, ds);
-    const __m256d below = _mm256_andnot_pd(flat, both(on, lt(sn, s_f)));  // returns s_f
-    const __m256d conv =
-        _mm256_andnot_pd(either(flat, below),
-                         both(on, le(mul(mul(mul(set1(6.0), s2), ds), ds), mul(mul(set1(1e-13), sn), fp))));
-    root = pick(either(flat, below), s_f, root);
-    const __m256d moved = _mm256_andnot_pd(either(flat, below), on);
-    s = pick(moved, sn, s);
-    root = pick(moved, sn, root);
-    open &= ~bits(either(either(flat, below), conv));
-  }
-  sqrt_a = root;
-  a = mul(root, root);
-  const __m256d s3 = mul(a, root);
-  const __m256d f =
-      sub(div(mul(mul(set1((4.0 / 3.0) * p.e_star), s3), s3), set1(r_star)), mul(set1(p.jkr_k), s3));
-  fn = pick(touch, add(zero, f), zero);  // 0 + f, as the scalar c.fn += f
-  const __m256d lf = add(f, set1(3 * std::numbers::pi * p.work * r_star));
-  load = _mm256_andnot_pd(set1(-0.0), lf);  // |F + 2 F_c|
-  out.s = pick(touch, root, c.s);
-  out.s_prev = pick(touch, c.s, c.s_prev);
-  out.s_prev2 = pick(touch, c.s_prev, c.s_prev2);
-  out.jkr_sf = pick(touch, s_f, c.jkr_sf);
-}
-
-// memo: the pair constants for (p, ri, rj, 1/m_i + 1/m_j), the same in all four lanes.
-template <unsigned F>
-DPIFLOW_AVX2 void lane_kernel(const LaneContact& c, const PairMemo& memo, const PairParams& p,
-                              const LoopConstants& lc, LaneResult& r) {
-  const double ri = memo.ri, rj = memo.rj;
-  const __m256d zero = _mm256_setzero_pd();
-  const __m256d n0 = c.n0, n1 = c.n1, n2 = c.n2;
-  const __m256d delta = neg(c.gap);
-  r.delta = delta;
-  __m256d touch, a, sqrt_a, load, fn;
-  if constexpr ((F & kJkr) != 0) {
-    jkr_lanes(c, delta, memo.r_star, p, r, touch, a, sqrt_a, load, fn);
-  } else {
-    touch = nle(delta, zero);
-    a = sqrt(mul(set1(memo.r_star), delta));
-    sqrt_a = sqrt(a);
-    load = mul(mul(set1((4.0 / 3.0) * p.e_star), a), delta);
-    fn = pick(touch, load, zero);
-  }
-  r.touch = touch;
-  // relative velocity at the contact point: v_i - v_j - (r_i w_i + r_j w_j) x n
-  const __m256d vri = set1(ri), vrj = set1(rj);
-  const __m256d s0 = add(mul(vri, c.wi0), mul(vrj, c.wj0));
-  const __m256d s1 = add(mul(vri, c.wi1), mul(vrj, c.wj1));
-  const __m256d s2 = add(mul(vri, c.wi2), mul(vrj, c.wj2));
-  const __m256d vr0 = sub(sub(c.vi0, c.vj0), sub(mul(s1, n2), mul(s2, n1)));
-  const __m256d vr1 = sub(sub(c.vi1, c.vj1), sub(mul(s2, n0), mul(s0, n2)));
-  const __m256d vr2 = sub(sub(c.vi2, c.vj2), sub(mul(s0, n1), mul(s1, n0)));
-  const __m256d vn = dot(vr0, vr1, vr2, n0, n1, n2);
-  r.approach = set1(-1.0);
-  if (lc.watch_approach) {
-    __m256d u = mul(mul(mul(set1(0.8), load), delta), set1(memo.inv_m));
-    if constexpr ((F & kJkr) != 0) u = pick(lt(zero, u), u, zero);  // std::max(0.0, u)
-    const __m256d in_contact = add(mul(vn, vn), u);
-    const __m256d ap = dot(sub(c.vj0, c.vi0), sub(c.vj1, c.vi1), sub(c.vj2, c.vi2), n0, n1, n2);
-    r.approach = pick(touch, in_contact, pick(gt(ap, zero), mul(ap, ap), r.approach));
-  }
-  if constexpr ((F & kDamping) != 0) fn = pick(touch, sub(fn, mul(mul(set1(memo.damping), sqrt_a), vn)), fn);
-  __m256d ft0 = zero, ft1 = zero, ft2 = zero;
-  r.xi0 = c.xi0;
-  r.xi1 = c.xi1;
-  r.xi2 = c.xi2;
-  if constexpr ((F & kMindlin) != 0) {
-    // mindlin_xyz: rotate the old spring into the tangent plane keeping its length, add v_t dt, then stick,
-    // slip, or no spring
-    const __m256d vt0 = sub(vr0, mul(vn, n0)), vt1 = sub(vr1, mul(vn, n1)), vt2 = sub(vr2, mul(vn, n2));
-    __m256d x0 = c.xi0, x1 = c.xi1, x2 = c.xi2;
-    const __m256d old_len2 = dot(x0, x1, x2, x0, x1, x2);
-    const __m256d xn = dot(x0, x1, x2, n0, n1, n2);
-    const __m256d y0 = sub(x0, mul(xn, n0)), y1 = sub(x1, mul(xn, n1)), y2 = sub(x2, mul(xn, n2));
-    const __m256d pl2 = dot(y0, y1, y2, y0, y1, y2);
-    const __m256d kr = sqrt(div(old_len2, pl2));
-    const __m256d rot = gt(old_len2, zero), planar = gt(pl2, zero);
-    x0 = pick(rot, pick(planar, mul(y0, kr), zero), x0);
-    x1 = pick(rot, pick(planar, mul(y1, kr), zero), x1);
-    x2 = pick(rot, pick(planar, mul(y2, kr), zero), x2);
-    const __m256d vdt = set1(lc.dt);
-    x0 = add(x0, mul(vt0, vdt));
-    x1 = add(x1, mul(vt1, vdt));
-    x2 = add(x2, mul(vt2, vdt));
-    const double mu = p.mu_s;
-    const __m256d none = mu <= 0 ? all_ones() : le(load, zero);
-    const __m256d ml = mul(set1(mu), load);
-    const __m256d inv_xi_max = div(mul(set1(8.0 * p.g_star), a), mul(set1(1.5), ml));
-    const __m256d len2 = dot(x0, x1, x2, x0, x1, x2);
-    const __m256d cd = mul(set1(memo.mindlin), sqrt_a);
-    const __m256d slack = le(len2, zero);
-    const __m256d len = sqrt(len2);
-    const __m256d u = mul(len, inv_xi_max);
-    const __m256d stick = lt(u, set1(1.0));
-    const __m256d rs = sub(set1(1.0), u);
-    const __m256d sr = sqrt(rs);
-    const __m256d nfs = neg(div(mul(ml, sub(set1(1.0), mul(rs, sr))), len));
-    const __m256d fd = mul(cd, sqrt(sr));
-    const __m256d kc = div(set1(1.0), u);  // slip: |xi| clamped to xi_max
-    const __m256d c0 = mul(x0, kc), c1 = mul(x1, kc), c2 = mul(x2, kc);
-    const __m256d nfc = neg(mul(ml, inv_xi_max));
-    __m256d f0 = pick(stick, sub(mul(nfs, x0), mul(fd, vt0)), mul(nfc, c0));
-    __m256d f1 = pick(stick, sub(mul(nfs, x1), mul(fd, vt1)), mul(nfc, c1));
-    __m256d f2 = pick(stick, sub(mul(nfs, x2), mul(fd, vt2)), mul(nfc, c2));
-    const __m256d ncd = neg(cd);
-    f0 = pick(slack, mul(ncd, vt0), f0);
-    f1 = pick(slack, mul(ncd, vt1), f1);
-    f2 = pick(slack, mul(ncd, vt2), f2);
-    const __m256d cleared = either(slack, none);
-    ft0 = pick(touch, pick(none, zero, f0), zero);
-    ft1 = pick(touch, pick(none, zero, f1), zero);
-    ft2 = pick(touch, pick(none, zero, f2), zero);
-    r.xi0 = pick(touch, pick(cleared, zero, pick(stick, x0, c0)), c.xi0);
-    r.xi1 = pick(touch, pick(cleared, zero, pick(stick, x1, c1)), c.xi1);
-    r.xi2 = pick(touch, pick(cleared, zero, pick(stick, x2, c2)), c.xi2);
-  }
-  __m256d m0 = zero, m1 = zero, m2 = zero;
-  if constexpr ((F & kRolling) != 0) {
-    // rolling_xyz
-    const __m256d wr0 = sub(c.wi0, c.wj0), wr1 = sub(c.wi1, c.wj1), wr2 = sub(c.wi2, c.wj2);
-    const __m256d wd = dot(wr0, wr1, wr2, n0, n1, n2);
-    const __m256d wt0 = sub(wr0, mul(wd, n0)), wt1 = sub(wr1, mul(wd, n1)), wt2 = sub(wr2, mul(wd, n2));
-    const __m256d wn = sqrt(dot(wt0, wt1, wt2, wt0, wt1, wt2));
-    __m256d m = mul(set1(p.mu_r * memo.r_star), load);
-    const __m256d q = mul(c.iis, set1(lc.dt));
-    m = pick(both(gt(c.iis, zero), gt(mul(m, q), wn)), div(wn, q), m);
-    const __m256d veps = set1(effects::kRollingOmegaEps);
-    const __m256d kk = div(neg(m), pick(lt(wn, veps), veps, wn));
-    const __m256d roll = both(touch, nle(wn, zero));  // wn <= 0: no torque
-    m0 = pick(roll, mul(kk, wt0), zero);
-    m1 = pick(roll, mul(kk, wt1), zero);
-    m2 = pick(roll, mul(kk, wt2), zero);
-  }
-  if constexpr ((F & kVdw) != 0) {
-    if (p.hamaker > 0) {
-      // vdw_sphere_sphere at h_eff = max(gap, h_min); the memo's value at h_min
-      const __m256d hmin = set1(lc.h_min);
-      const __m256d h = pick(lt(c.gap, hmin), hmin, c.gap);
-      const __m256d s = add(add(mul(h, h), mul(set1(2 * ri), h)), mul(set1(2 * rj), h));
-      const __m256d t = add(s, set1(4 * ri * rj));
-      const double r13 = ri * ri * ri, r23 = rj * rj * rj;
-      const __m256d num = mul(set1(p.hamaker / 6.0 * 64.0 * r13 * r23), add(add(h, vri), vrj));
-      const __m256d fv = pick(eq(h, hmin), set1(memo.vdw_min), div(num, mul(mul(mul(s, s), t), t)));
-      fn = pick(le(c.gap, set1(lc.h_cut)), sub(fn, fv), fn);
-    }
-  }
-  r.f0 = add(mul(fn, n0), ft0);
-  r.f1 = add(mul(fn, n1), ft1);
-  r.f2 = add(mul(fn, n2), ft2);
-  // torque of ft about each centre: -(n x ft) r, plus the rolling torque
-  const __m256d q0 = neg(sub(mul(n1, ft2), mul(n2, ft1)));
-  const __m256d q1 = neg(sub(mul(n2, ft0), mul(n0, ft2)));
-  const __m256d q2 = neg(sub(mul(n0, ft1), mul(n1, ft0)));
-  r.ti0 = add(mul(vri, q0), m0);
-  r.ti1 = add(mul(vri, q1), m1);
-  r.ti2 = add(mul(vri, q2), m2);
-  r.tj0 = sub(mul(vrj, q0), m0);
-  r.tj1 = sub(mul(vrj, q1), m1);
-  r.tj2 = sub(mul(vrj, q2), m2);
-}
-
-}  // namespace dpiflow::dem::lanes
+namespace dpiflow::dem::lanes::w8 {
+#define DPIFLOW_LANE_FN DPIFLOW_AVX512
+#include "stages/dem/lane_kernel.inc"
+#undef DPIFLOW_LANE_FN
+}  // namespace dpiflow::dem::lanes::w8
 #endif

@@ -1,13 +1,19 @@
 // Four doubles at a time (AVX2) for the force loop's lanes (force_lanes.hpp): the arithmetic, compares and
 // blends the lane kernel is written in, and the loads that turn four packed 3-vectors into one register per
 // component. Every function is target("avx2") and always inlined, so that only the lanes' own functions,
-// which the force loop calls where the CPU has AVX2, contain AVX2 code.
+// which the force loop calls where the CPU has AVX2, contain AVX2 code. Namespace lanes::w4 names the types
+// of this width for the code written once for both widths (lane_kernel.inc, force_lanes.inc); the eight-lane
+// twin is lane_ops8.hpp.
 #pragma once
 #if defined(__x86_64__) && defined(__GNUC__)
 #define DPIFLOW_LANES 1
 #include <immintrin.h>
 
+#include <cstdint>
+#include <cstring>
+
 #define DPIFLOW_AVX2 [[gnu::target("avx2"), gnu::always_inline]] inline
+#define DPIFLOW_TARGET_AVX2 [[gnu::target("avx2")]]
 
 namespace dpiflow::dem::lanes {
 
@@ -51,11 +57,32 @@ DPIFLOW_AVX2 __m256d nle(__m256d a, __m256d b) {
 DPIFLOW_AVX2 __m256d eq(__m256d a, __m256d b) {
   return _mm256_cmp_pd(a, b, _CMP_EQ_OQ);
 }  // a == b
+DPIFLOW_AVX2 __m256d ngt(__m256d a, __m256d b) {
+  return _mm256_cmp_pd(a, b, _CMP_NGT_UQ);
+}  // !(a > b)
+DPIFLOW_AVX2 __m256d ord(__m256d a, __m256d b) {
+  return _mm256_cmp_pd(a, b, _CMP_ORD_Q);
+}  // neither is NaN
 DPIFLOW_AVX2 __m256d both(__m256d a, __m256d b) {
   return _mm256_and_pd(a, b);
 }
 DPIFLOW_AVX2 __m256d either(__m256d a, __m256d b) {
   return _mm256_or_pd(a, b);
+}
+DPIFLOW_AVX2 __m256d andnot(__m256d a, __m256d b) {
+  return _mm256_andnot_pd(a, b);
+}  // b and not a
+DPIFLOW_AVX2 __m256d zero() {
+  return _mm256_setzero_pd();
+}
+DPIFLOW_AVX2 __m256d abs(__m256d a) {
+  return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a);
+}
+DPIFLOW_AVX2 __m256d load(const double* p) {
+  return _mm256_loadu_pd(p);
+}
+DPIFLOW_AVX2 void store(double* p, __m256d a) {
+  _mm256_storeu_pd(p, a);
 }
 DPIFLOW_AVX2 __m256d all_ones() {
   return _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
@@ -124,6 +151,27 @@ DPIFLOW_AVX2 void store_rows4(double* r0, double* r1, double* r2, double* r3, __
   _mm256_storeu_pd(r3, _mm256_permute2f128_pd(b, d, 0x31));
 }
 
+// The four doubles at each of r[0..3] as one register per component, and back (rows4, store_rows4).
+DPIFLOW_AVX2 void rows(const double* const* r, __m256d& x, __m256d& y, __m256d& z, __m256d& w) {
+  rows4(r[0], r[1], r[2], r[3], x, y, z, w);
+}
+DPIFLOW_AVX2 void store_rows(double* const* r, __m256d x, __m256d y, __m256d z, __m256d w) {
+  store_rows4(r[0], r[1], r[2], r[3], x, y, z, w);
+}
+// four particle indices, and three times them (the offsets of their packed 3-vectors)
+DPIFLOW_AVX2 __m128i load_index(const int* i) {
+  return _mm_loadu_si128(reinterpret_cast<const __m128i*>(i));
+}
+DPIFLOW_AVX2 __m128i times3(__m128i i) {
+  return _mm_add_epi32(_mm_add_epi32(i, i), i);
+}
+// whether any of the four bytes at p is set (flags of four consecutive particles)
+DPIFLOW_AVX2 bool any_set(const std::uint8_t* p) {
+  std::uint32_t b;
+  std::memcpy(&b, p, 4);
+  return b != 0;
+}
+
 // The lanes of three registers into rows of out (out[c][k] = lane k of register c), for loops over the lanes.
 DPIFLOW_AVX2 void spill3(double (*out)[4], __m256d a, __m256d b, __m256d c) {
   _mm256_storeu_pd(out[0], a);
@@ -153,4 +201,12 @@ DPIFLOW_AVX2 double max_of(__m256d v) {
 }
 
 }  // namespace dpiflow::dem::lanes
+
+namespace dpiflow::dem::lanes::w4 {
+using namespace dpiflow::dem::lanes;  // the functions above, for code that names this namespace
+constexpr int W = 4;                  // lanes
+using V = __m256d;                    // four doubles
+using M = __m256d;                    // a lane mask: all-ones lanes from a compare
+constexpr int kAll = 0xF;             // bits() of all lanes
+}  // namespace dpiflow::dem::lanes::w4
 #endif

@@ -46,6 +46,25 @@ const std::array<ForceFn, kFlagCombos>& force_table() {
   return table;
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+// The force loop's lane width: the widest of 8 (AVX-512 F and DQ) and 4 (AVX2) that the CPU has and neither
+// the option nor the environment's DPIFLOW_LANES caps below; 0 = the scalar loops.
+int lane_width(int option, const char* env) {
+  int cap = option;
+  if (env && *env) {
+    const std::string e(env);
+    if (e == "0" || e == "4" || e == "8")
+      cap = std::min(cap, std::stoi(e));
+    else
+      throw std::invalid_argument("DPIFLOW_LANES must be 0, 4 or 8 (the widest lanes to use), got '" + e +
+                                  "'");
+  }
+  if (cap >= 8 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")) return 8;
+  if (cap >= 4 && __builtin_cpu_supports("avx2")) return 4;
+  return 0;
+}
+#endif
+
 std::string fmt(double v) {
   std::ostringstream o;
   o.precision(4);
@@ -171,12 +190,11 @@ void System::init(double dt) {
   n_embedded_ = 0;
   pinch_on_ = options.pinch_overlap > 0 && !walls_.empty() && !large_.empty();
 #if defined(__x86_64__) && defined(__GNUC__)
-  // DPIFLOW_LANES=0 in the environment turns them off for a whole run (benchmarks compare the two paths)
-  const char* env = std::getenv("DPIFLOW_LANES");
-  lanes_ = options.lanes && !(env && std::string(env) == "0") && __builtin_cpu_supports("avx2");
-  for (auto& b : body_) b->use_lanes(lanes_);
+  // DPIFLOW_LANES=0, 4 or 8 in the environment caps the width for a whole run (benchmarks compare the paths)
+  lanes_ = lane_width(options.lanes, std::getenv("DPIFLOW_LANES"));
+  for (auto& b : body_) b->use_lanes(lanes_ >= 4);
 #else
-  lanes_ = false;
+  lanes_ = 0;
 #endif
   initialised_ = true;
   for (std::size_t i = 0; i < n; ++i) {  // the force loop accumulates; step() clears after use
@@ -233,7 +251,7 @@ void System::step() {
   const double* ii = P.inv_inertia.data();
   std::size_t start = 0;  // the particles before it went through the lanes (integrator_lanes.hpp)
 #if DPIFLOW_LANES
-  if (lanes_) {
+  if (lanes_ >= 4) {
     start = n - n % 4;
     kick_drift_lanes(P, start, hdt, dt);
   }
@@ -265,7 +283,7 @@ void System::step() {
   auto kick = [&](auto track) {
     double v2 = 0;
 #if DPIFLOW_LANES
-    if (lanes_) v2 = kick_lanes(P, start, hdt, decltype(track)::value);
+    if (lanes_ >= 4) v2 = kick_lanes(P, start, hdt, decltype(track)::value);
 #endif
     for (std::size_t i = start; i < n; ++i) {
       const double a = hdt * im[i], b = hdt * ii[i];

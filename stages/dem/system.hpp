@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "stages/dem/effects/body_force.hpp"
@@ -61,10 +62,12 @@ struct SystemOptions {
   double energy_tolerance = 0.01;  // guard: allowed energy growth / energy scale, conservative scenes only
   BodyForceOptions body;           // gravity vector, flow, drag model
   AdaptiveStep adaptive;           // off by default: the step given to init() throughout
-  // The force loop four contacts at a time, the integrator and the drag four particles at a time, where the
-  // CPU has AVX2 (force_lanes.hpp, integrator_lanes.hpp): the same results to the last bit as the scalar
-  // loops. false = the scalar loops only (tests compare the two; DPIFLOW_LANES=0 does the same for a run).
-  bool lanes = true;
+  // The widest lanes to use: the force loop eight contacts at a time where the CPU has AVX-512 (F and DQ),
+  // else four where it has AVX2, the integrator and the drag four particles at a time (force_lanes.hpp,
+  // integrator_lanes.hpp): the same results to the last bit as the scalar loops. 8 = the widest the CPU
+  // has, 4 = AVX2 at most, 0 = the scalar loops only (tests compare them; the environment variable
+  // DPIFLOW_LANES=0, 4 or 8 caps a run the same way).
+  int lanes = 8;
 };
 
 struct RunStats {
@@ -72,7 +75,8 @@ struct RunStats {
   long rebuilds = 0;
   double particle_steps = 0;
   double dt_min = 0, dt_max = 0;  // the smallest and largest step taken (the fixed step when not adaptive)
-  long lane_batches = 0;          // batches of four contacts the lanes took (force_lanes.hpp)
+  long lane_batches = 0;          // batches of four or eight contacts the lanes took (force_lanes.hpp)
+  long wide_lane_batches = 0;     // those of eight
   long lane_handbacks = 0;        // batches they handed back to the scalar loop
 };
 
@@ -151,12 +155,22 @@ class System {
                 double inv_mj, double inv_ij, int mat_j, ContactHistory& h, ContactLogState* lg,
                 PairMemo& memo, const LoopConstants& lc, OverlapMax& om);
 #if defined(__x86_64__) && defined(__GNUC__)
+  // the force loop's lanes (force_lanes.hpp): four (AVX2) or eight (AVX-512) contacts at a time
   template <unsigned F>
   [[gnu::target("avx2")]] bool carrier_lanes(std::size_t i0, const CarrierView& cv, PairMemo& memo,
-                                             const LoopConstants& lc, OverlapMax& om);
+                                             const LoopConstants& lc, OverlapMax& om,
+                                             std::integral_constant<int, 4>);
+  template <unsigned F>
+  [[gnu::target("avx512f,avx512dq")]] bool carrier_lanes(std::size_t i0, const CarrierView& cv,
+                                                         PairMemo& memo, const LoopConstants& lc,
+                                                         OverlapMax& om, std::integral_constant<int, 8>);
   template <unsigned F>
   [[gnu::target("avx2")]] bool pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
-                                          OverlapMax& om, bool any_embedded);
+                                          OverlapMax& om, bool any_embedded, std::integral_constant<int, 4>);
+  template <unsigned F>
+  [[gnu::target("avx512f,avx512dq")]] bool pair_lanes(const int* near, PairMemo& memo,
+                                                      const LoopConstants& lc, OverlapMax& om,
+                                                      bool any_embedded, std::integral_constant<int, 8>);
 #endif
 
   std::vector<WallEntry> walls_;
@@ -175,7 +189,7 @@ class System {
   std::vector<int> to_embed_;
   int n_embedded_ = 0;
   bool pinch_on_ = false;
-  bool lanes_ = false;  // options.lanes and the CPU has AVX2
+  int lanes_ = 0;  // the force loop's lane width: 8, 4 or 0 (options.lanes and what the CPU has)
   void (System::*force_fn_)() = nullptr;
   double time_ = 0, dt_ = 0, range_ = 0, global_damping_ = 0;
   double approach_ = 0;  // adaptive step: the force loop's largest approach speed, m/s

@@ -1,5 +1,6 @@
-// The force loop's four-lane form (stages/dem/force_lanes.hpp) against the scalar loop: a coated carrier
-// hitting a floor, run with the lanes and without, must end in the same state to the last bit, for each
+// The force loop's lanes (stages/dem/force_lanes.hpp), four (AVX2) and eight (AVX-512) at a time, against
+// the scalar loop: a coated carrier hitting a floor, run with each width and without, must end in the same
+// state to the last bit, for each
 // effect combination the lanes cover, with the fixed and the adaptive step. The scene has what makes the
 // lanes hand a batch back or skip a drug: drugs of a second size (another memo key), contacts that break
 // (histories to release), drugs pinched into the floor (embedded, then skipped), drugs in van der Waals
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <iostream>
 #include <memory>
 #include <numbers>
 #include <random>
@@ -94,17 +96,18 @@ std::vector<double> state(const System& s) {
 struct Outcome {
   std::vector<double> state;
   std::uint64_t histories = 0;
-  long lane_batches = 0;
+  long lane_batches = 0, wide_batches = 0;
   int embedded = 0;
   long steps = 0;
 };
 
-Outcome run(const std::vector<std::string>& effects, bool adaptive, bool lanes, long steps) {
+Outcome run(const std::vector<std::string>& effects, bool adaptive, int lanes, long steps) {
   System s;
   s.options.lanes = lanes;
   coated_carrier(s, effects, adaptive);
   s.run(steps);
-  return {state(s), s.history_checksum(), s.stats().lane_batches, s.embedded_count(), s.stats().steps};
+  return {state(s),           s.history_checksum(), s.stats().lane_batches, s.stats().wide_lane_batches,
+          s.embedded_count(), s.stats().steps};
 }
 
 bool cpu_has_avx2() {
@@ -115,23 +118,46 @@ bool cpu_has_avx2() {
 #endif
 }
 
-void expect_bitwise_equal(const std::vector<std::string>& effects, bool adaptive, long steps,
-                          bool force_lanes = true) {
-  const Outcome scalar = run(effects, adaptive, false, steps);
-  const Outcome lanes = run(effects, adaptive, true, steps);
-  EXPECT_EQ(scalar.lane_batches, 0);
-  if (force_lanes) {
-    EXPECT_GT(lanes.lane_batches, steps * 100);  // ~200 batches per step: the lanes did the work
-  }
+bool cpu_has_avx512() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+#else
+  return false;
+#endif
+}
+
+void expect_same_bits(const Outcome& scalar, const Outcome& lanes, int width) {
   ASSERT_EQ(scalar.state.size(), lanes.state.size());
   std::size_t differ = 0, first = 0;
   for (std::size_t k = 0; k < scalar.state.size(); ++k)
     if (std::memcmp(&scalar.state[k], &lanes.state[k], sizeof(double)) != 0 && differ++ == 0) first = k;
-  EXPECT_EQ(differ, 0u) << "first difference at value " << first << " (particle " << first / 9
-                        << "): " << scalar.state[first] << " against " << lanes.state[first];
-  EXPECT_EQ(scalar.embedded, lanes.embedded);
-  EXPECT_EQ(scalar.histories, lanes.histories);  // releases, springs, JKR roots: the contact state too
+  EXPECT_EQ(differ, 0u) << width << " lanes: first difference at value " << first << " (particle "
+                        << first / 9 << "): " << scalar.state[first] << " against " << lanes.state[first];
+  EXPECT_EQ(scalar.embedded, lanes.embedded) << width << " lanes";
+  // releases, springs, JKR roots: the contact state too
+  EXPECT_EQ(scalar.histories, lanes.histories) << width << " lanes";
   for (double v : lanes.state) ASSERT_TRUE(std::isfinite(v));
+}
+
+void expect_bitwise_equal(const std::vector<std::string>& effects, bool adaptive, long steps,
+                          bool force_lanes = true) {
+  const Outcome scalar = run(effects, adaptive, 0, steps);
+  const Outcome four = run(effects, adaptive, 4, steps);
+  EXPECT_EQ(scalar.lane_batches, 0);
+  EXPECT_EQ(four.wide_batches, 0);
+  if (force_lanes) {
+    EXPECT_GT(four.lane_batches, steps * 100);  // ~200 batches per step: the lanes did the work
+  }
+  expect_same_bits(scalar, four, 4);
+  if (!cpu_has_avx512()) {
+    std::cout << "[ SKIPPED  ] the eight-lane comparison: this CPU has no AVX-512 F and DQ\n";
+    return;
+  }
+  const Outcome eight = run(effects, adaptive, 8, steps);
+  if (force_lanes) {
+    EXPECT_GT(eight.wide_batches, steps * 20);  // batches of eight (the second drug size breaks many)
+  }
+  expect_same_bits(scalar, eight, 8);
 }
 
 class Lanes : public ::testing::Test {

@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
-"""Mutation check of the force loop's lanes (stages/dem/lane_kernel.hpp, force_lanes.hpp, integrator_lanes.hpp,
-effects/drag.cpp): each mutation below breaks one branch or one ordering of the lane code; the bit-for-bit
+"""Mutation check of the force loop's lanes (stages/dem/lane_kernel.inc, force_lanes.inc, lane_ops8.hpp,
+integrator_lanes.hpp, effects/drag.cpp): each mutation below breaks one branch or one ordering of the lane
+code (the .inc files are the code of both widths; lane_ops8.hpp's mutations break the eight-lane width only,
+for the eight-lane comparison to catch); the bit-for-bit
 comparison in tests/dem/force_lanes_test.cpp (Lanes.*) has to fail for it ("CAUGHT"). A mutation it does not
 notice ("SURVIVED") is a path the test scene does not reach. Not part of ctest (each mutation rebuilds
 test_dem, ~1.5 min).
@@ -17,8 +19,9 @@ if len(sys.argv) < 3:
     sys.exit(__doc__)
 SRC, BUILD = sys.argv[1], sys.argv[2]
 S = SRC + '/stages/dem/'
-K = S + 'lane_kernel.hpp'
-L = S + 'force_lanes.hpp'
+K = S + 'lane_kernel.inc'
+L = S + 'force_lanes.inc'
+O8 = S + 'lane_ops8.hpp'
 I = S + 'integrator_lanes.hpp'
 D = S + 'effects/drag.cpp'
 # (file, name, original text, mutated text)
@@ -27,10 +30,10 @@ M=[
  (L,'pair-torque-j','tpj[1] += tj[1][l];','tpj[1] += ti[1][l];'),
  (L,'pair-order','    fj[0] -= f[0][l];','    fj[0] = fj[0] - f[0][l] * 1.0000000000000002;'),
  (L,'carrier-order','fl[0] = minus_in_order(fl[0], r.f0);','fl[0] = fl[0] - max_of(r.f0) * 4;'),
- (L,'fast-key','if (bits(same) == 0xF) active = 0xF;','(void)same;\n      active = 0xF;'),
+ (L,'fast-key','if (bits(same) == kAll) active = kAll;','(void)same;\n      active = kAll;'),
  (L,'approach-max','if (m >= 0) om.approach2 = std::max(om.approach2, m);','if (m >= 0) om.approach2 = std::max(om.approach2, 0.999 * m);'),
  (L,'inactive-spring','pick(keep, r.xi0, c.xi0)','r.xi0'),
- (L,'all-out-release','if (hist[0].live || hist[1].live || hist[2].live || hist[3].live) return false;','(void)0;'),
+ (L,'all-out-release','      for (int k = 0; k < W; ++k)\n        if (hist[k].live) return false;\n    ++stats_','    ++stats_'),
  (K,'vdw-beyond','add(add(h, vri), vrj)','add(vri, vrj)'),
  (K,'jkr-guess','add(mul(set1(3.0), sub(c.s, c.s_prev)), c.s_prev2)','add(mul(set1(2.0), sub(c.s, c.s_prev)), c.s_prev2)'),
  (K,'jkr-conv','mul(mul(set1(1e-13), sn), fp)','mul(mul(set1(1e-10), sn), fp)'),
@@ -56,11 +59,22 @@ M += [
  (K,'carrier-torque','r.tj0 = sub(mul(vrj, q0), m0);','r.tj0 = add(mul(vrj, q0), m0);'),
  (L,'release-in-range','if ((active & ~touching & (1 << k)) && hist[k].live) return false;','(void)0;'),
  (L,'release-out','if (kHistory && hist[k].live) return false;','(void)0;'),
- (L,'pinch','          to_embed_.push_back(static_cast<int>(i));','          (void)0;'),
+ (L,'pinch','        to_embed_.push_back(static_cast<int>(i));','        (void)0;'),
  (L,'memo-key','} else if (!memo.holds(pk, ri, cv.r, inv_m, mi)) {\n        return false;','} else if (!memo.holds(pk, ri, cv.r, inv_m, mi)) {\n        (void)0;'),
  (L,'skip-embedded','|| cv.large_before(i) || embedded_[i]) continue;','|| cv.large_before(i)) continue;'),
  (L,'pair-release','if (!(touching & (1 << l)) && h[l]->live) return false;','(void)0;'),
  (L,'pair-memo','} else if (!memo.holds(pk, ri, rj, inv_m, mi)) {\n      return false;','} else if (!memo.holds(pk, ri, rj, inv_m, mi)) {\n      (void)0;'),
+]
+M += [
+ (O8,'w8-minus-order','lanes::minus_in_order(lanes::minus_in_order(acc, low(v)), high(v))','lanes::minus_in_order(lanes::minus_in_order(acc, high(v)), low(v))'),
+ (O8,'w8-plus-order','lanes::plus_in_order(lanes::plus_in_order(acc, low(v)), high(v))','lanes::plus_in_order(lanes::plus_in_order(acc, high(v)), low(v))'),
+ (O8,'w8-max','return lanes::max_of(_mm256_max_pd(low(v), high(v)));','return lanes::max_of(low(v));'),
+ (O8,'w8-any-set','  return b != 0;\n}\n// The four','  return (b & 0xFFFFFFFFu) != 0;\n}\n// The four'),
+ (O8,'w8-rows','lanes::rows4(r[4], r[5], r[6], r[7], x1, y1, z1, w1);','lanes::rows4(r[4], r[5], r[7], r[6], x1, y1, z1, w1);'),
+ (O8,'w8-store-rows','lanes::store_rows4(r[4], r[5], r[6], r[7]','lanes::store_rows4(r[4], r[6], r[5], r[7]'),
+ (O8,'w8-store3','lanes::store3(p + 12, high(x), high(y), high(z));','lanes::store3(p + 12, high(x), high(z), high(y));'),
+ (O8,'w8-pick','return _mm512_mask_blend_pd(m, a, b);','return _mm512_mask_blend_pd(static_cast<__mmask8>(m & 0x7F), a, b);'),
+ (O8,'w8-gather','y = gather(p + 1, idx3);\n  z = gather(p + 2, idx3);\n}\nDPIFLOW_AVX512','y = gather(p + 2, idx3);\n  z = gather(p + 2, idx3);\n}\nDPIFLOW_AVX512'),
 ]
 only = sys.argv[3:]
 survived = 0

@@ -1,0 +1,343 @@
+// The force loop's lanes, written once for both widths: included by force_lanes.hpp with DPIFLOW_LANE_NS =
+// w4 (AVX2, four lanes) or w8 (AVX-512, eight), DPIFLOW_LANE_FN the inline helpers' attribute and
+// DPIFLOW_LANE_TARGET the members' (lane_ops.hpp, lane_ops8.hpp). Inside, W is the width, V a register, M a
+// lane mask. Not a header of its own: no include guard, no includes.
+// NOLINTBEGIN
+
+namespace lanes::DPIFLOW_LANE_NS {
+
+// W contact histories (contact_state.hpp: xi, s at the start, then s_prev, s_prev2, jkr_sf, live) into the
+// lanes, and back: lanes outside `keep` and lanes the kernel left alone store what they held.
+template <bool Jkr>
+DPIFLOW_LANE_FN void load_history(ContactHistory* const* h, LaneContact& c, V& w4) {
+  const double* r[W];
+  for (int k = 0; k < W; ++k) r[k] = h[k]->xi.data();
+  rows(r, c.xi0, c.xi1, c.xi2, c.s);
+  if constexpr (Jkr) {
+    for (int k = 0; k < W; ++k) r[k] = &h[k]->s_prev;
+    rows(r, c.s_prev, c.s_prev2, c.jkr_sf, w4);
+  }
+}
+template <unsigned F>
+DPIFLOW_LANE_FN void store_history(ContactHistory* const* h, M keep, const LaneContact& c,
+                                   const LaneResult& r, V w4) {
+  constexpr bool kM = (F & kMindlin) != 0, kJ = (F & kJkr) != 0;
+  const V x0 = kM ? pick(keep, r.xi0, c.xi0) : c.xi0, x1 = kM ? pick(keep, r.xi1, c.xi1) : c.xi1,
+          x2 = kM ? pick(keep, r.xi2, c.xi2) : c.xi2, s = kJ ? pick(keep, r.s, c.s) : c.s;
+  double* p[W];
+  for (int k = 0; k < W; ++k) p[k] = h[k]->xi.data();
+  store_rows(p, x0, x1, x2, s);
+  if constexpr (kJ) {
+    for (int k = 0; k < W; ++k) p[k] = &h[k]->s_prev;
+    store_rows(p, pick(keep, r.s_prev, c.s_prev), pick(keep, r.s_prev2, c.s_prev2),
+               pick(keep, r.jkr_sf, c.jkr_sf), w4);
+  }
+}
+
+// The running maxima of the guard and the adaptive step over the lanes, as the scalar loop's turns would
+// leave them. approach: the candidates (< 0 = none, as lane_kernel gives them), exact in any order since
+// every candidate is a square (>= +0) or none, and NaN is none (std::max(a, NaN) = a); the overlap maximum
+// lane by lane, but only when a lane exceeds it.
+DPIFLOW_LANE_FN void lane_maxima(const LaneResult& r, int touching, int active, double rmin, const int* ii,
+                                 const int* jj, const LoopConstants& lc, OverlapMax& om) {
+  if (lc.watch_approach) {
+    const V cand = pick(both(mask(active), ord(r.approach, r.approach)), r.approach, set1(-1.0));
+    const double m = max_of(cand);
+    if (m >= 0) om.approach2 = std::max(om.approach2, m);
+  }
+  if (bits(gt(r.delta, set1(om.ratio * rmin))) & touching) {
+    alignas(64) double delta[W];
+    store(delta, r.delta);
+    for (int k = 0; k < W; ++k)
+      if ((touching & (1 << k)) && delta[k] > om.ratio * rmin) {
+        om.ratio = delta[k] / rmin;
+        om.i = ii[k];
+        om.j = jj[k];
+      }
+  }
+}
+
+}  // namespace lanes::DPIFLOW_LANE_NS
+
+// Drugs i0 .. i0+W-1 against the large body of `cv`, as W turns of the scalar carrier loop would do them.
+// Returns false, having changed nothing (the memo is a cache, not state), when they have to go through the
+// scalar loop.
+template <unsigned F>
+DPIFLOW_LANE_TARGET bool System::carrier_lanes(std::size_t i0, const CarrierView& cv, PairMemo& memo,
+                                               const LoopConstants& lc, OverlapMax& om,
+                                               std::integral_constant<int, lanes::DPIFLOW_LANE_NS::W>) {
+  using namespace lanes::DPIFLOW_LANE_NS;
+  static_assert((F & (kHertz | kJkr)) != 0 && (F & kLog) == 0, "the lanes cover Hertz and JKR, no log");
+  constexpr bool kHistory = (F & (kMindlin | kJkr)) != 0;
+  constexpr bool kJ = (F & kJkr) != 0;
+  auto& P = particles;
+  const double* rad = P.radius.data() + i0;
+  ContactHistory* hist = cv.hist + i0;
+  V x0, x1, x2;
+  load3(P.x[0].data() + 3 * i0, x0, x1, x2);
+  const V d0 = sub(x0, set1(cv.x[0])), d1 = sub(x1, set1(cv.x[1])), d2 = sub(x2, set1(cv.x[2]));
+  const V sum_r = add(load(rad), set1(cv.r));
+  const V lim = add(sum_r, set1(range_));
+  const V dd = dot(d0, d1, d2, d0, d1, d2);
+  const int out = bits(gt(dd, mul(lim, lim)));
+  if (out == kAll) {  // all beyond the range: releases only
+    if constexpr (kHistory)
+      for (int k = 0; k < W; ++k)
+        if (hist[k].live) return false;
+    ++stats_.lane_batches;
+    if constexpr (W == 8) ++stats_.wide_lane_batches;
+    return true;
+  }
+  // what the scalar loop does apart, per drug: releases, skips, and the memo's key. First the common case:
+  // all in range, none to skip, all of one kind
+  int active = 0;
+  const PairParams* p = nullptr;
+  if (out == 0 && !cv.fixed && cv.n_before == 0 && (cv.index < i0 || cv.index - i0 >= W) &&
+      !any_set(embedded_.data() + i0)) {
+    const int* mat = P.material.data() + i0;
+    bool one_material = true;
+    for (int k = 1; k < W; ++k) one_material = one_material && mat[k] == mat[0];
+    if (one_material) {
+      p = &materials.pair(mat[0], cv.material);
+      const double ri = rad[0], inv_m = P.inv_mass[i0] + cv.inv_m, mi = P.mass[i0];
+      if (!memo.holds(p, ri, cv.r, inv_m, mi)) refresh_memo<F, false>(memo, p, ri, cv.r, inv_m, mi, lc.h_min);
+      const M same = both(both(eq(load(rad), set1(ri)), eq(load(P.mass.data() + i0), set1(mi))),
+                          eq(add(load(P.inv_mass.data() + i0), set1(cv.inv_m)), set1(inv_m)));
+      if (bits(same) == kAll) active = kAll;
+    }
+  }
+  if (active == 0) {
+    p = nullptr;
+    for (int k = 0; k < W; ++k) {
+      const std::size_t i = i0 + static_cast<std::size_t>(k);
+      if (out & (1 << k)) {
+        if (kHistory && hist[k].live) return false;
+        continue;
+      }
+      // the scalar loop's skips (no release either)
+      if (i == cv.index || (cv.fixed && P.fixed[i]) || cv.large_before(i) || embedded_[i]) continue;
+      const PairParams* pk = &materials.pair(P.material[i], cv.material);
+      const double ri = rad[k], inv_m = P.inv_mass[i] + cv.inv_m, mi = P.mass[i];
+      if (!p) {
+        p = pk;
+        if (!memo.holds(pk, ri, cv.r, inv_m, mi))
+          refresh_memo<F, false>(memo, pk, ri, cv.r, inv_m, mi, lc.h_min);
+      } else if (!memo.holds(pk, ri, cv.r, inv_m, mi)) {
+        return false;
+      }
+      active |= 1 << k;
+    }
+    if (active == 0) {
+      ++stats_.lane_batches;
+      if constexpr (W == 8) ++stats_.wide_lane_batches;
+      return true;
+    }
+  }
+  if (kJ && !(p->work > 0)) return false;  // JKR without adhesion: the scalar loop's Hertz branch
+  LaneContact c;
+  const M act = mask(active);
+  c.use = act;
+  const V dist = sqrt(dd);
+  const V inv = div(set1(1.0), dist);
+  c.n0 = mul(d0, inv);
+  c.n1 = mul(d1, inv);
+  c.n2 = mul(d2, inv);
+  c.gap = sub(dist, sum_r);
+  load3(P.v[0].data() + 3 * i0, c.vi0, c.vi1, c.vi2);
+  load3(P.w[0].data() + 3 * i0, c.wi0, c.wi1, c.wi2);
+  c.vj0 = set1(cv.v[0]);
+  c.vj1 = set1(cv.v[1]);
+  c.vj2 = set1(cv.v[2]);
+  c.wj0 = set1(cv.w[0]);
+  c.wj1 = set1(cv.w[1]);
+  c.wj2 = set1(cv.w[2]);
+  if constexpr ((F & kRolling) != 0) c.iis = add(load(P.inv_inertia.data() + i0), set1(cv.inv_i));
+  ContactHistory* h[W];
+  for (int k = 0; k < W; ++k) h[k] = hist + k;
+  [[maybe_unused]] V w4;  // the word after jkr_sf (live), stored back as it was
+  if constexpr (kHistory) load_history<kJ>(h, c, w4);
+  LaneResult r;
+  lane_kernel<F>(c, memo, *p, lc, r);
+  const int touching = bits(r.touch) & active;
+  if constexpr (kHistory)
+    if (active & ~touching)
+      for (int k = 0; k < W; ++k)
+        if ((active & ~touching & (1 << k)) && hist[k].live) return false;  // to release
+  // the drugs' forces and torques: their own lanes
+  {
+    double* fp = P.f[0].data() + 3 * i0;
+    V a0, a1, a2;
+    load3(fp, a0, a1, a2);
+    store3(fp, pick(act, add(a0, r.f0), a0), pick(act, add(a1, r.f1), a1), pick(act, add(a2, r.f2), a2));
+  }
+  if constexpr ((F & (kMindlin | kRolling)) != 0) {
+    double* tp = P.t[0].data() + 3 * i0;
+    V a0, a1, a2;
+    load3(tp, a0, a1, a2);
+    store3(tp, pick(act, add(a0, r.ti0), a0), pick(act, add(a1, r.ti1), a1), pick(act, add(a2, r.ti2), a2));
+  }
+  // the histories (those of lanes not touching come back as they were, and those of lanes not taken too),
+  // the contacts' flags
+  if constexpr (kHistory) store_history<F>(h, act, c, r, w4);
+  for (int k = 0; k < W; ++k)
+    if (touching & (1 << k)) hist[k].live = true;
+  // the large body's share, lane by lane in the scalar order
+  double* fl = P.f[cv.index].data();
+  double* tl = P.t[cv.index].data();
+  constexpr bool kTorque = (F & (kMindlin | kRolling)) != 0;
+  if (active == kAll) {
+    fl[0] = minus_in_order(fl[0], r.f0);
+    fl[1] = minus_in_order(fl[1], r.f1);
+    fl[2] = minus_in_order(fl[2], r.f2);
+    if constexpr (kTorque) {
+      tl[0] = plus_in_order(tl[0], r.tj0);
+      tl[1] = plus_in_order(tl[1], r.tj1);
+      tl[2] = plus_in_order(tl[2], r.tj2);
+    }
+  } else {
+    alignas(64) double f[3][W], t[3][W];
+    spill3(f, r.f0, r.f1, r.f2);
+    spill3(t, r.tj0, r.tj1, r.tj2);
+    for (int k = 0; k < W; ++k) {
+      if (!(active & (1 << k))) continue;
+      fl[0] -= f[0][k];
+      fl[1] -= f[1][k];
+      fl[2] -= f[2][k];
+      if constexpr (kTorque) {
+        tl[0] += t[0][k];
+        tl[1] += t[1][k];
+        tl[2] += t[2][k];
+      }
+    }
+  }
+  int idx[W], jdx[W];
+  for (int k = 0; k < W; ++k) {
+    idx[k] = static_cast<int>(i0) + k;
+    jdx[k] = static_cast<int>(cv.index);
+  }
+  lane_maxima(r, touching, active, std::min(memo.ri, cv.r), idx, jdx, lc, om);
+  if (cv.pinch && any_set(backed_.data() + i0)) {
+    alignas(64) double dist_[W];
+    store(dist_, dist);
+    for (int k = 0; k < W; ++k) {
+      const std::size_t i = i0 + static_cast<std::size_t>(k);
+      if ((active & (1 << k)) && backed_[i] && !P.fixed[i] &&
+          (rad[k] + cv.r) - dist_[k] > options.pinch_overlap * rad[k])
+        to_embed_.push_back(static_cast<int>(i));
+    }
+  }
+  ++stats_.lane_batches;
+  if constexpr (W == 8) ++stats_.wide_lane_batches;
+  return true;
+}
+
+// The in-range listed pairs near[0 .. W-1] (indices into the list's pi, pj, hist), as W turns of the scalar
+// pair loop would do them. Returns false, having changed nothing, when they have to go through it.
+template <unsigned F>
+DPIFLOW_LANE_TARGET bool System::pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
+                                            OverlapMax& om, bool any_embedded,
+                                            std::integral_constant<int, lanes::DPIFLOW_LANE_NS::W>) {
+  using namespace lanes::DPIFLOW_LANE_NS;
+  static_assert((F & (kHertz | kJkr)) != 0 && (F & kLog) == 0, "the lanes cover Hertz and JKR, no log");
+  constexpr bool kHistory = (F & (kMindlin | kJkr)) != 0;
+  constexpr bool kJ = (F & kJkr) != 0;
+  auto& P = particles;
+  const int* pi = list_.pi.data();
+  const int* pj = list_.pj.data();
+  ContactHistory* hist = list_.hist.data();
+  alignas(32) int ii[W], jj[W];
+  ContactHistory* h[W];
+  const PairParams* p = nullptr;
+  for (int l = 0; l < W; ++l) {
+    const auto k = static_cast<std::size_t>(near[l]);
+    ii[l] = pi[k];
+    jj[l] = pj[k];
+    h[l] = hist + k;
+    const auto i = static_cast<std::size_t>(ii[l]), j = static_cast<std::size_t>(jj[l]);
+    const PairParams* pk = &materials.pair(P.material[i], P.material[j]);
+    const double ri = P.radius[i], rj = P.radius[j], inv_m = P.inv_mass[i] + P.inv_mass[j], mi = P.mass[i];
+    if (l == 0) {
+      p = pk;
+      if (!memo.holds(pk, ri, rj, inv_m, mi)) refresh_memo<F, false>(memo, pk, ri, rj, inv_m, mi, lc.h_min);
+    } else if (!memo.holds(pk, ri, rj, inv_m, mi)) {
+      return false;
+    }
+  }
+  if (kJ && !(p->work > 0)) return false;  // JKR without adhesion: the scalar loop's Hertz branch
+  const auto vi = load_index(ii), vj = load_index(jj);
+  const auto vi3 = times3(vi), vj3 = times3(vj);
+  const double* x = P.x[0].data();
+  LaneContact c;
+  c.use = all_ones();
+  V xi0, xi1, xi2, xj0, xj1, xj2;
+  gather3(x, vi3, xi0, xi1, xi2);
+  gather3(x, vj3, xj0, xj1, xj2);
+  const V d0 = sub(xi0, xj0), d1 = sub(xi1, xj1), d2 = sub(xi2, xj2);
+  const double sr = memo.ri + memo.rj;
+  const V dist = sqrt(dot(d0, d1, d2, d0, d1, d2));
+  const V inv = div(set1(1.0), dist);
+  c.n0 = mul(d0, inv);
+  c.n1 = mul(d1, inv);
+  c.n2 = mul(d2, inv);
+  c.gap = sub(dist, set1(sr));
+  gather3(P.v[0].data(), vi3, c.vi0, c.vi1, c.vi2);
+  gather3(P.w[0].data(), vi3, c.wi0, c.wi1, c.wi2);
+  gather3(P.v[0].data(), vj3, c.vj0, c.vj1, c.vj2);
+  gather3(P.w[0].data(), vj3, c.wj0, c.wj1, c.wj2);
+  if constexpr ((F & kRolling) != 0)
+    c.iis = add(gather(P.inv_inertia.data(), vi), gather(P.inv_inertia.data(), vj));
+  [[maybe_unused]] V w4;
+  if constexpr (kHistory) load_history<kJ>(h, c, w4);
+  LaneResult r;
+  lane_kernel<F>(c, memo, *p, lc, r);
+  const int touching = bits(r.touch);
+  if constexpr (kHistory)
+    if (touching != kAll)
+      for (int l = 0; l < W; ++l)
+        if (!(touching & (1 << l)) && h[l]->live) return false;  // to release
+  if constexpr (kHistory) store_history<F>(h, all_ones(), c, r, w4);
+  for (int l = 0; l < W; ++l)
+    if (touching & (1 << l)) h[l]->live = true;
+  if (any_embedded) {
+    alignas(64) double dist_[W];
+    store(dist_, dist);
+    for (int l = 0; l < W; ++l) {
+      const auto i = static_cast<std::size_t>(ii[l]), j = static_cast<std::size_t>(jj[l]);
+      if (dist_[l] < sr) {
+        if (embedded_[i]) backed_[j] = 1;
+        if (embedded_[j]) backed_[i] = 1;
+      }
+    }
+  }
+  lane_maxima(r, touching, kAll, std::min(memo.ri, memo.rj), ii, jj, lc, om);
+  // the forces and torques, pair by pair in the scalar order (a particle may be in more than one lane)
+  alignas(64) double f[3][W], ti[3][W], tj[3][W];
+  spill3(f, r.f0, r.f1, r.f2);
+  spill3(ti, r.ti0, r.ti1, r.ti2);
+  spill3(tj, r.tj0, r.tj1, r.tj2);
+  for (int l = 0; l < W; ++l) {
+    double* fi = P.f[static_cast<std::size_t>(ii[l])].data();
+    double* fj = P.f[static_cast<std::size_t>(jj[l])].data();
+    fi[0] += f[0][l];
+    fi[1] += f[1][l];
+    fi[2] += f[2][l];
+    fj[0] -= f[0][l];
+    fj[1] -= f[1][l];
+    fj[2] -= f[2][l];
+    if constexpr ((F & (kMindlin | kRolling)) != 0) {
+      double* tpi = P.t[static_cast<std::size_t>(ii[l])].data();
+      double* tpj = P.t[static_cast<std::size_t>(jj[l])].data();
+      tpi[0] += ti[0][l];
+      tpi[1] += ti[1][l];
+      tpi[2] += ti[2][l];
+      tpj[0] += tj[0][l];
+      tpj[1] += tj[1][l];
+      tpj[2] += tj[2][l];
+    }
+  }
+  ++stats_.lane_batches;
+  if constexpr (W == 8) ++stats_.wide_lane_batches;
+  return true;
+}
+
+// NOLINTEND
