@@ -4,6 +4,9 @@
 #include <array>
 #include <cmath>
 #include <numeric>
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 namespace dpiflow::dem {
 namespace {
@@ -17,6 +20,57 @@ inline std::size_t hash_cell(long long x, long long y, long long z, std::size_t 
 
 inline bool history_active(const ContactHistory& h) {
   return h.active();
+}
+
+// The candidates j > i within d_ij < r_i + r_extra_j of the point (x0, x1, x2): their ids into out, in
+// candidate order; returns how many. Without branches on the outcome; eight at a time with AVX-512 (the
+// same test, the same bits: (d0 d0 + d1 d1) + d2 d2 < cut^2). out has room for c.n + 8.
+std::size_t scan_plain(const NeighborList::Candidates& c, double x0, double x1, double x2, double ri, int i,
+                       int* out) {
+  std::size_t m = 0;
+  for (std::size_t q = 0; q < c.n; ++q) {
+    const double d0 = c.x[q] - x0, d1 = c.y[q] - x1, d2 = c.z[q] - x2;
+    const double cut = ri + c.r[q];
+    out[m] = c.id[q];
+    m += static_cast<std::size_t>((c.id[q] > i) & (d0 * d0 + d1 * d1 + d2 * d2 < cut * cut));
+  }
+  return m;
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+[[gnu::target("avx512f,avx512vl")]] std::size_t scan_wide(const NeighborList::Candidates& c, double x0,
+                                                          double x1, double x2, double ri, int i, int* out) {
+  const __m512d vx = _mm512_set1_pd(x0), vy = _mm512_set1_pd(x1), vz = _mm512_set1_pd(x2),
+                vr = _mm512_set1_pd(ri);
+  const __m256i vi = _mm256_set1_epi32(i);
+  std::size_t m = 0;
+  for (std::size_t q = 0; q < c.n; q += 8) {
+    const auto left = c.n - q;
+    const __mmask8 t = left >= 8 ? static_cast<__mmask8>(0xFF) : static_cast<__mmask8>((1u << left) - 1);
+    const __m512d d0 = _mm512_sub_pd(_mm512_maskz_loadu_pd(t, c.x + q), vx);
+    const __m512d d1 = _mm512_sub_pd(_mm512_maskz_loadu_pd(t, c.y + q), vy);
+    const __m512d d2 = _mm512_sub_pd(_mm512_maskz_loadu_pd(t, c.z + q), vz);
+    const __m512d cut = _mm512_add_pd(vr, _mm512_maskz_loadu_pd(t, c.r + q));
+    const __m512d dd =
+        _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(d0, d0), _mm512_mul_pd(d1, d1)), _mm512_mul_pd(d2, d2));
+    const __m256i id = _mm256_maskz_loadu_epi32(t, c.id + q);
+    const __mmask8 in =
+        static_cast<__mmask8>(_mm512_mask_cmp_pd_mask(t, dd, _mm512_mul_pd(cut, cut), _CMP_LT_OQ) &
+                              _mm256_cmpgt_epi32_mask(id, vi));
+    _mm256_mask_compressstoreu_epi32(out + m, in, id);
+    m += static_cast<std::size_t>(__builtin_popcount(in));
+  }
+  return m;
+}
+#endif
+
+std::size_t scan_candidates(const NeighborList::Candidates& c, double x0, double x1, double x2, double ri,
+                            int i, int* out, bool wide) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (wide) return scan_wide(c, x0, x1, x2, ri, i, out);
+#endif
+  (void)wide;
+  return scan_plain(c, x0, x1, x2, ri, i, out);
 }
 
 }  // namespace
@@ -86,7 +140,7 @@ void NeighborList::build(const Particles& p, const std::vector<int>& members) {
     }
     const double cs = 2 * rmax + range_ + skin_;
     std::size_t tsize = 1;
-    while (tsize < 2 * n) tsize <<= 1;
+    while (tsize < 4 * n) tsize <<= 1;  // few cells share a bucket (each member's cell is visited once)
     const std::size_t mask = tsize - 1;
     cell_start_.assign(tsize + 1, 0);
     bucket_of_.resize(n);
@@ -101,50 +155,96 @@ void NeighborList::build(const Particles& p, const std::vector<int>& members) {
       ++cell_start_[static_cast<std::size_t>(bucket_of_[k]) + 1];
     }
     std::partial_sum(cell_start_.begin(), cell_start_.end(), cell_start_.begin());
-    // the members bucket by bucket, as packed records (x, y, z, radius + range + skin, particle id); within a
+    // the members bucket by bucket (SoA: x, y, z, radius + range + skin, particle id, member index); within a
     // bucket in the members' order, i.e. by ascending id (members are ascending)
-    sorted_.resize(n);
+    sx_.resize(n);
+    sy_.resize(n);
+    sz_.resize(n);
+    sr_.resize(n);
+    sid_.resize(n);
+    sk_.resize(n);
     {
       fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
       const double extra = range_ + skin_;
       for (std::size_t k = 0; k < n; ++k) {
         const auto q = static_cast<std::size_t>(fill_[static_cast<std::size_t>(bucket_of_[k])]++);
-        sorted_[q] = {xr[3 * k], xr[3 * k + 1], xr[3 * k + 2], rad[members[k]] + extra, members[k]};
+        sx_[q] = xr[3 * k];
+        sy_[q] = xr[3 * k + 1];
+        sz_[q] = xr[3 * k + 2];
+        sr_[q] = rad[members[k]] + extra;
+        sid_[q] = members[k];
+        sk_[q] = static_cast<int>(k);
       }
     }
-    std::array<std::size_t, 27> buckets{};
-    // each bucket once per particle (two neighbour cells may hash to one bucket): stamp_[b] = last k that
-    // took it
+    // Pass 1, cell by cell: the members of the 27 cells around a cell (each bucket once: two cells may hash
+    // to one) copied into one candidate array, then each member of the cell tested against all of them in
+    // one loop without branches (scan_candidates); the neighbours j > i of member k go to found_ at
+    // seg_begin_[k], in candidate order
+    seg_begin_.resize(n);
+    seg_len_.resize(n);
     stamp_.assign(tsize, -1);
     const int* start = cell_start_.data();
-    const Slot* slot = sorted_.data();
-    std::size_t o = 0;  // the old list, sorted by (i, j) like the new one: its histories are carried over
-    for (std::size_t k = 0; k < n; ++k) {
-      std::size_t nb = 0;
-      const int kk_stamp = static_cast<int>(k);
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            const std::size_t b = hash_cell(cx_[k] + dx, cy_[k] + dy, cz_[k] + dz, mask);
-            if (stamp_[b] == kk_stamp) continue;
-            stamp_[b] = kk_stamp;
-            buckets[nb++] = b;
-          }
-      const int i = members[k];
-      const double xi0 = xr[3 * k], xi1 = xr[3 * k + 1], xi2 = xr[3 * k + 2];
-      const double ri = rad[i];
-      found_.clear();
-      for (std::size_t b = 0; b < nb; ++b) {
-        // ids ascend within a bucket: walk down from its end while they exceed i
-        for (int q = start[buckets[b] + 1] - 1; q >= start[buckets[b]] && slot[q].id > i; --q) {
-          const Slot& c = slot[q];
-          const double d0 = c.x - xi0, d1 = c.y - xi1, d2 = c.z - xi2;
-          const double cut = ri + c.r_extra;
-          if (d0 * d0 + d1 * d1 + d2 * d2 < cut * cut) found_.push_back(c.id);
-        }
+    std::size_t used = 0;
+    long long lx = 0, ly = 0, lz = 0;
+    bool have = false;
+    std::size_t nc = 0;
+    for (std::size_t q = 0; q < n; ++q) {
+      const auto k = static_cast<std::size_t>(sk_[q]);
+      if (!have || cx_[k] != lx || cy_[k] != ly || cz_[k] != lz) {
+        have = true;
+        lx = cx_[k];
+        ly = cy_[k];
+        lz = cz_[k];
+        nc = 0;
+        const int kk_stamp = static_cast<int>(q);
+        for (int dx = -1; dx <= 1; ++dx)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dz = -1; dz <= 1; ++dz) {
+              const std::size_t b = hash_cell(lx + dx, ly + dy, lz + dz, mask);
+              if (stamp_[b] == kk_stamp) continue;
+              stamp_[b] = kk_stamp;
+              const auto b0 = static_cast<std::size_t>(start[b]), b1 = static_cast<std::size_t>(start[b + 1]);
+              if (cx_c_.size() < nc + (b1 - b0)) {
+                const std::size_t grow = 2 * (nc + (b1 - b0));
+                cx_c_.resize(grow);
+                cy_c_.resize(grow);
+                cz_c_.resize(grow);
+                cr_c_.resize(grow);
+                cid_c_.resize(grow);
+              }
+              for (std::size_t e = b0; e < b1; ++e, ++nc) {  // a few each: a loop, not five memmove calls
+                cx_c_[nc] = sx_[e];
+                cy_c_[nc] = sy_[e];
+                cz_c_[nc] = sz_[e];
+                cr_c_[nc] = sr_[e];
+                cid_c_[nc] = sid_[e];
+              }
+            }
       }
-      std::sort(found_.begin(), found_.end());
-      for (int j : found_) {
+      if (found_.size() < used + nc + 8) found_.resize(2 * (used + nc + 8));
+      const Candidates c{cx_c_.data(), cy_c_.data(), cz_c_.data(), cr_c_.data(), cid_c_.data(), nc};
+      const std::size_t m =
+          scan_candidates(c, sx_[q], sy_[q], sz_[q], rad[sid_[q]], sid_[q], found_.data() + used, wide_);
+      seg_begin_[k] = used;
+      seg_len_[k] = m;
+      used += m;
+    }
+    // Pass 2, member by member (ascending id): its neighbours sorted, the pairs listed, the histories of the
+    // old list (sorted by (i, j) like the new one) carried over
+    std::size_t o = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const int i = members[k];
+      const double ri = rad[i];
+      int* f = found_.data() + seg_begin_[k];
+      const std::size_t m = seg_len_[k];
+      for (std::size_t a1 = 1; a1 < m; ++a1) {  // insertion sort: a few to a few tens
+        const int v = f[a1];
+        std::size_t b1 = a1;
+        for (; b1 > 0 && f[b1 - 1] > v; --b1) f[b1] = f[b1 - 1];
+        f[b1] = v;
+      }
+      for (std::size_t e = 0; e < m; ++e) {
+        const int j = f[e];
         npi_.push_back(i);
         npj_.push_back(j);
         while (o < pi.size() && (pi[o] < i || (pi[o] == i && pj[o] < j))) ++o;

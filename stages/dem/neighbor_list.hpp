@@ -5,6 +5,7 @@
 // is due when the two largest displacements (relative to that mean) sum to the skin.
 // Per-pair contact history is carried across rebuilds.
 #pragma once
+#include <cstddef>
 #include <vector>
 
 #include "stages/dem/effects/contact_state.hpp"
@@ -22,6 +23,14 @@ class NeighborList {
   void build(const Particles& p, const std::vector<int>& members);
   bool needs_rebuild(const Particles& p);  // also updates the reference displacement
   double skin() const { return skin_; }
+  // whether build() may test candidates eight at a time with AVX-512 (the same list; System::init sets it
+  // where the CPU has AVX-512 F and VL and the lanes are on)
+  void set_wide(bool on) { wide_ = on; }
+  struct Candidates {             // the members of a cell's 27 neighbour cells (SoA), for build()
+    const double *x, *y, *z, *r;  // position, radius + range + skin
+    const int* id;
+    std::size_t n;
+  };
   long builds() const { return builds_; }
 
   // pairs (i < j) sorted by (i, j), with their history and (r_i + r_j + range)^2, the squared centre
@@ -41,11 +50,11 @@ class NeighborList {
   std::vector<Vec3> x_ref_;
   Vec3 mean_ = Vec3::Zero();  // mean displacement at the last check
   // scratch
-  struct Slot {               // a member in the bucket-sorted scratch copy
-    double x, y, z, r_extra;  // position, radius + range + skin
-    int id;
-  };
-  std::vector<Slot> sorted_;
+  bool wide_ = false;
+  // the members in bucket order (SoA), a cell's candidates, the neighbours found per member
+  std::vector<double> sx_, sy_, sz_, sr_, cx_c_, cy_c_, cz_c_, cr_c_;
+  std::vector<int> sid_, sk_, cid_c_;
+  std::vector<std::size_t> seg_begin_, seg_len_;
   std::vector<int> cell_start_, fill_, bucket_of_, stamp_, found_;
   std::vector<long long> cx_, cy_, cz_;
   std::vector<int> npi_, npj_;

@@ -47,8 +47,8 @@ const std::array<ForceFn, kFlagCombos>& force_table() {
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
-// The force loop's lane width: the widest of 8 (AVX-512 F and DQ) and 4 (AVX2) that the CPU has and neither
-// the option nor the environment's DPIFLOW_LANES caps below; 0 = the scalar loops.
+// The force loop's lane width: the widest of 8 (AVX-512 F, DQ and VL) and 4 (AVX2) that the CPU has and
+// neither the option nor the environment's DPIFLOW_LANES caps below; 0 = the scalar loops.
 int lane_width(int option, const char* env) {
   int cap = option;
   if (env && *env) {
@@ -59,7 +59,9 @@ int lane_width(int option, const char* env) {
       throw std::invalid_argument("DPIFLOW_LANES must be 0, 4 or 8 (the widest lanes to use), got '" + e +
                                   "'");
   }
-  if (cap >= 8 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")) return 8;
+  if (cap >= 8 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512vl"))
+    return 8;
   if (cap >= 4 && __builtin_cpu_supports("avx2")) return 4;
   return 0;
 }
@@ -166,8 +168,19 @@ void System::init(double dt) {
   large_.clear();
   for (std::size_t i = 0; i < n; ++i)
     (particles.radius[i] > options.large_ratio * rmin ? large_ : small_).push_back(static_cast<int>(i));
-  const double skin = options.skin > 0 ? options.skin : 1.0 * rmin;
+  // the skin moves no result (every pair in range is listed, in the same order), only the cost: a rebuild
+  // against a longer list to walk; one diameter halved the reference impact's 6,353 rebuilds
+  // (bench/README-dem.md)
+  const double skin = options.skin > 0 ? options.skin : 2.0 * rmin;
+#if defined(__x86_64__) && defined(__GNUC__)
+  // DPIFLOW_LANES=0, 4 or 8 in the environment caps the width for a whole run (benchmarks compare the paths)
+  lanes_ = lane_width(options.lanes, std::getenv("DPIFLOW_LANES"));
+  for (auto& b : body_) b->use_lanes(lanes_ >= 4);
+#else
+  lanes_ = 0;
+#endif
   list_.configure(range_, skin);
+  list_.set_wide(lanes_ == 8);
   list_.pi.clear();
   list_.pj.clear();
   list_.hist.clear();
@@ -189,13 +202,6 @@ void System::init(double dt) {
   to_embed_.clear();
   n_embedded_ = 0;
   pinch_on_ = options.pinch_overlap > 0 && !walls_.empty() && !large_.empty();
-#if defined(__x86_64__) && defined(__GNUC__)
-  // DPIFLOW_LANES=0, 4 or 8 in the environment caps the width for a whole run (benchmarks compare the paths)
-  lanes_ = lane_width(options.lanes, std::getenv("DPIFLOW_LANES"));
-  for (auto& b : body_) b->use_lanes(lanes_ >= 4);
-#else
-  lanes_ = 0;
-#endif
   initialised_ = true;
   for (std::size_t i = 0; i < n; ++i) {  // the force loop accumulates; step() clears after use
     particles.f[i].setZero();

@@ -50,7 +50,7 @@ struct AdaptiveStep {
 struct SystemOptions {
   double h_min = 0.4e-9;       // vdW minimum separation, m [choice]
   double h_cut = 100e-9;       // vdW cut-off, m [choice]
-  double skin = 0;             // Verlet skin, m; 0 = 0.5 x the smallest diameter
+  double skin = 0;             // Verlet skin, m; 0 = the smallest diameter (the same results at any skin)
   double large_ratio = 4;      // bodies with radius > large_ratio x the smallest radius are handled apart
   double overlap_limit = 0.5;  // guard: overlap / smaller radius
   // Pinch: a small particle pressed by a large body against a wall (or against a particle already embedded)

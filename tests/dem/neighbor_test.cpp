@@ -53,9 +53,21 @@ TEST(NeighborList, CompleteAgainstBruteForce) {
   EXPECT_GT(s.stats().rebuilds, 1);
 }
 
+bool cpu_has_avx512() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+#else
+  return false;
+#endif
+}
+
 // The list the force loop walks: pairs sorted by (i, j), each once, exactly those within the cut-off, their
-// (r_i + r_j + range)^2; a rebuild keeps the histories of the pairs still listed (and only those with one)
-TEST(NeighborList, SortedAndCarriesHistories) {
+// (r_i + r_j + range)^2; a rebuild keeps the histories of the pairs still listed (and only those with one).
+// With the candidates tested one at a time and, where the CPU has AVX-512, eight at a time.
+class NeighborListBuild : public ::testing::TestWithParam<bool> {};
+
+TEST_P(NeighborListBuild, SortedAndCarriesHistories) {
+  if (GetParam() && !cpu_has_avx512()) GTEST_SKIP() << "this CPU has no AVX-512 F and VL";
   Particles p;
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0, 12e-6);
@@ -65,6 +77,7 @@ TEST(NeighborList, SortedAndCarriesHistories) {
   const double range = 0.1e-6, skin = 0.5e-6;
   NeighborList list;
   list.configure(range, skin);
+  list.set_wide(GetParam());
   list.build(p, members);
   auto check = [&](const char* when) {
     std::size_t brute = 0;
@@ -108,6 +121,9 @@ TEST(NeighborList, SortedAndCarriesHistories) {
   EXPECT_GT(carried, 10u);
   EXPECT_LT(carried, sprung.size());  // the moves took some pairs out of the list
 }
+
+INSTANTIATE_TEST_SUITE_P(Candidates, NeighborListBuild, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "Wide" : "Plain"; });
 
 }  // namespace
 }  // namespace dpiflow::dem
