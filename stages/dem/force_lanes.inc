@@ -57,6 +57,20 @@ DPIFLOW_LANE_FN void lane_maxima(const LaneResult& r, int touching, int active, 
   }
 }
 
+// The packed 3-vectors at base + 3 idx[k], one register per component: four doubles at each address (the
+// fourth, the next particle's, unused) where by_rows, else gathered (idx3 = 3 idx)
+template <class I>
+DPIFLOW_LANE_FN void fetch3(bool by_rows, const double* base, const int* idx, I idx3, V& a0, V& a1, V& a2) {
+  if (by_rows) {
+    const double* r[W];
+    for (int l = 0; l < W; ++l) r[l] = base + 3 * static_cast<std::size_t>(idx[l]);
+    V unused;
+    rows(r, a0, a1, a2, unused);
+  } else {
+    gather3(base, idx3, a0, a1, a2);
+  }
+}
+
 }  // namespace lanes::DPIFLOW_LANE_NS
 
 // Drugs i0 .. i0+W-1 against the large body of `cv`, as W turns of the scalar carrier loop would do them.
@@ -270,8 +284,13 @@ DPIFLOW_LANE_TARGET bool System::pair_lanes(const int* near, PairMemo& memo, con
   LaneContact c;
   c.use = all_ones();
   V xi0, xi1, xi2, xj0, xj1, xj2;
-  gather3(x, vi3, xi0, xi1, xi2);
-  gather3(x, vj3, xj0, xj1, xj2);
+  // the particles' 3-vectors: four doubles at each (the fourth is the next particle's, unused), unless
+  // one of them is the last particle, whose fourth would lie past the array: then gathered
+  int last = 0;
+  for (int l = 0; l < W; ++l) last = std::max(last, std::max(ii[l], jj[l]));
+  const bool by_rows = static_cast<std::size_t>(last) + 1 < P.size();
+  fetch3(by_rows, x, ii, vi3, xi0, xi1, xi2);
+  fetch3(by_rows, x, jj, vj3, xj0, xj1, xj2);
   const V d0 = sub(xi0, xj0), d1 = sub(xi1, xj1), d2 = sub(xi2, xj2);
   const double sr = memo.ri + memo.rj;
   const V dist = sqrt(dot(d0, d1, d2, d0, d1, d2));
@@ -280,10 +299,10 @@ DPIFLOW_LANE_TARGET bool System::pair_lanes(const int* near, PairMemo& memo, con
   c.n1 = mul(d1, inv);
   c.n2 = mul(d2, inv);
   c.gap = sub(dist, set1(sr));
-  gather3(P.v[0].data(), vi3, c.vi0, c.vi1, c.vi2);
-  gather3(P.w[0].data(), vi3, c.wi0, c.wi1, c.wi2);
-  gather3(P.v[0].data(), vj3, c.vj0, c.vj1, c.vj2);
-  gather3(P.w[0].data(), vj3, c.wj0, c.wj1, c.wj2);
+  fetch3(by_rows, P.v[0].data(), ii, vi3, c.vi0, c.vi1, c.vi2);
+  fetch3(by_rows, P.w[0].data(), ii, vi3, c.wi0, c.wi1, c.wi2);
+  fetch3(by_rows, P.v[0].data(), jj, vj3, c.vj0, c.vj1, c.vj2);
+  fetch3(by_rows, P.w[0].data(), jj, vj3, c.wj0, c.wj1, c.wj2);
   if constexpr ((F & kRolling) != 0)
     c.iis = add(gather(P.inv_inertia.data(), vi), gather(P.inv_inertia.data(), vj));
   [[maybe_unused]] V w4;

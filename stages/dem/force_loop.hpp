@@ -5,6 +5,7 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <type_traits>
 
 #include "stages/dem/effects/damping.hpp"
@@ -16,6 +17,7 @@
 #include "stages/dem/force_lanes.hpp"
 #include "stages/dem/geometry/plane_wall.hpp"
 #include "stages/dem/pair_memo.hpp"
+#include "stages/dem/range_lanes.hpp"
 #include "stages/dem/system.hpp"
 
 namespace dpiflow::dem {
@@ -170,16 +172,33 @@ void System::compute_forces() {
     const double* cut2 = list_.cut2.data();
     near_.resize(npairs);
     int* near = near_.data();
-    std::size_t nn = 0;
-    for (std::size_t k = 0; k < npairs; ++k) {
+    std::uint8_t* was_near = list_.was_near.data();
+    std::size_t nn = 0, k0 = 0;
+#if DPIFLOW_LANES
+    if (lanes_ == 8) {  // eight at a time (range_lanes.hpp), the rest below
+      k0 = npairs - npairs % 8;
+      gone_.resize(k0);
+      std::size_t ng = 0;
+      nn = lanes::w8::range_pass(pi, pj, cut2, x, np, k0, near, was_near, gone_.data(), &ng);
+      if constexpr (kHistory)
+        for (std::size_t g = 0; g < ng; ++g) {
+          const auto k = static_cast<std::size_t>(gone_[g]);
+          if (hist[k].live) release(hist[k], kL ? &list_.log[k] : nullptr, pi[k], pj[k]);
+        }
+    }
+#endif
+    for (std::size_t k = k0; k < npairs; ++k) {
       const auto i = static_cast<std::size_t>(pi[k]), j = static_cast<std::size_t>(pj[k]);
       const double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1],
                    d2 = x[3 * i + 2] - x[3 * j + 2];
       const bool in = d0 * d0 + d1 * d1 + d2 * d2 <= cut2[k];
       near[nn] = static_cast<int>(k);
       nn += in ? 1 : 0;
+      // a history is live only while its pair is in range (released the first pass it is not): was_near
+      // says which can hold one
       if constexpr (kHistory)
-        if (!in && hist[k].live) release(hist[k], kL ? &list_.log[k] : nullptr, pi[k], pj[k]);
+        if (!in && was_near[k] && hist[k].live) release(hist[k], kL ? &list_.log[k] : nullptr, pi[k], pj[k]);
+      was_near[k] = in ? 1 : 0;
     }
 #if DPIFLOW_LANES
     std::size_t scalar_until = 0, narrow_until = 0;

@@ -129,6 +129,7 @@ void NeighborList::build(const Particles& p, const std::vector<int>& members) {
   nhist_.clear();
   nlog_.clear();
   cut2_.clear();
+  was_near_.clear();
   const bool carry_log = log_on_ && log.size() == pi.size();
   if (n >= 2) {
     double rmax = 0, lo0 = xr[0], lo1 = xr[1], lo2 = xr[2];
@@ -250,6 +251,7 @@ void NeighborList::build(const Particles& p, const std::vector<int>& members) {
         while (o < pi.size() && (pi[o] < i || (pi[o] == i && pj[o] < j))) ++o;
         const bool carry = o < pi.size() && pi[o] == i && pj[o] == j && history_active(hist[o]);
         nhist_.push_back(carry ? hist[o] : ContactHistory{});
+        was_near_.push_back(carry && hist[o].live ? 1 : 0);
         if (log_on_) nlog_.push_back(carry && carry_log ? log[o] : ContactLogState{});
         const double lim = ri + rad[j] + range_;
         cut2_.push_back(lim * lim);
@@ -261,6 +263,7 @@ void NeighborList::build(const Particles& p, const std::vector<int>& members) {
   hist.swap(nhist_);
   log.swap(nlog_);
   cut2.swap(cut2_);
+  was_near.swap(was_near_);
 }
 
 }  // namespace dpiflow::dem

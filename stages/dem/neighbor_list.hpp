@@ -6,6 +6,7 @@
 // Per-pair contact history is carried across rebuilds.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "stages/dem/effects/contact_state.hpp"
@@ -38,6 +39,10 @@ class NeighborList {
   std::vector<int> pi, pj;
   std::vector<ContactHistory> hist;
   std::vector<double> cut2;
+  // 1 where the pair was in range at the force loop's last pass (after a rebuild: where it carried a live
+  // history). Only such a pair can hold a live history, so the force loop reads no other out-of-range
+  // pair's history (the force loop keeps it up to date; build() sets it)
+  std::vector<std::uint8_t> was_near;
   // the contact log's fields of each pair, carried over with hist; empty unless set_log(true)
   std::vector<ContactLogState> log;
   void set_log(bool on) { log_on_ = on; }
@@ -61,6 +66,7 @@ class NeighborList {
   std::vector<ContactHistory> nhist_;
   std::vector<ContactLogState> nlog_;
   std::vector<double> cut2_;
+  std::vector<std::uint8_t> was_near_;
 };
 
 }  // namespace dpiflow::dem

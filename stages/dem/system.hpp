@@ -184,6 +184,7 @@ class System {
   std::vector<std::vector<ContactLogState>> large_log_, wall_log_;  // with the contact log only
   std::vector<ContactRecord> log_;
   std::vector<int> near_;  // force loop scratch: listed pairs within range this step
+  std::vector<int> gone_;  // force loop scratch: listed pairs that left the range this step (range_lanes.hpp)
   // pinch state: backed_[i] = i touched a wall (last step) or an embedded particle (this step)
   std::vector<std::uint8_t> embedded_, backed_;
   std::vector<int> to_embed_;

@@ -1,0 +1,60 @@
+// The force loop's range pass eight listed pairs at a time (AVX-512): which pairs of the Verlet list are
+// within their interaction range this step. Included by force_loop.hpp only; taken where the force loop's
+// lanes are eight wide (System::init, `lanes_`).
+#pragma once
+#include "stages/dem/lane_ops8.hpp"
+#if DPIFLOW_LANES
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+namespace dpiflow::dem::lanes::w8 {
+
+// Pairs k = 0 .. n8 - 1 (n8 a multiple of eight) of the list (pi, pj, cut2 = the squared centre distance
+// within which the pair interacts; x the packed positions of np particles): the in-range entries' indices
+// appended to near in list order, as the scalar pass does ((d0 d0 + d1 d1) + d2 d2 <= cut2, the same bits).
+// was_near[k] (1 = in range at the last pass) is updated; the entries that were near and are not now go to
+// gone, for the caller to release their histories if live. Returns the number of in-range entries; *n_gone is
+// set.
+[[gnu::target("avx512f,avx512dq,avx512vl,bmi2")]] inline std::size_t range_pass(
+    const int* pi, const int* pj, const double* cut2, const double* x, std::size_t np, std::size_t n8,
+    int* near, std::uint8_t* was_near, int* gone, std::size_t* n_gone) {
+  std::size_t nn = 0, ng = 0;
+  const __m256i step = _mm256_set1_epi32(8);
+  __m256i k8 = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (std::size_t k = 0; k < n8; k += 8) {
+    V xi0, xi1, xi2, xj0, xj1, xj2, unused;
+    int last = pi[k + 7];  // pi ascends: the largest i
+    for (int l = 0; l < 8; ++l) last = last > pj[k + l] ? last : pj[k + l];
+    if (static_cast<std::size_t>(last) + 1 < np) {
+      // four doubles at each position, the fourth (the next particle's) unused: none past the array
+      const double *ri[8], *rj[8];
+      for (int l = 0; l < 8; ++l) {
+        ri[l] = x + 3 * static_cast<std::size_t>(pi[k + l]);
+        rj[l] = x + 3 * static_cast<std::size_t>(pj[k + l]);
+      }
+      rows(ri, xi0, xi1, xi2, unused);
+      rows(rj, xj0, xj1, xj2, unused);
+    } else {
+      gather3(x, times3(load_index(pi + k)), xi0, xi1, xi2);
+      gather3(x, times3(load_index(pj + k)), xj0, xj1, xj2);
+    }
+    const V d0 = sub(xi0, xj0), d1 = sub(xi1, xj1), d2 = sub(xi2, xj2);
+    const M in = le(dot(d0, d1, d2, d0, d1, d2), load(cut2 + k));
+    _mm256_mask_compressstoreu_epi32(near + nn, in, k8);
+    nn += static_cast<std::size_t>(__builtin_popcount(in));
+    std::uint64_t w;
+    std::memcpy(&w, was_near + k, 8);
+    const auto was = static_cast<unsigned>(_pext_u64(w, 0x0101010101010101ull));
+    for (unsigned left = was & ~static_cast<unsigned>(in) & 0xFFu; left; left &= left - 1)
+      gone[ng++] = static_cast<int>(k) + __builtin_ctz(left);
+    w = _pdep_u64(in, 0x0101010101010101ull);
+    std::memcpy(was_near + k, &w, 8);
+    k8 = _mm256_add_epi32(k8, step);
+  }
+  *n_gone = ng;
+  return nn;
+}
+
+}  // namespace dpiflow::dem::lanes::w8
+#endif
