@@ -246,11 +246,14 @@ DPIFLOW_LANE_TARGET bool System::carrier_lanes(std::size_t i0, const CarrierView
 }
 
 // The in-range listed pairs near[0 .. W-1] (indices into the list's pi, pj, hist), as W turns of the scalar
-// pair loop would do them. Returns false, having changed nothing, when they have to go through it.
+// pair loop would do them, or the first `taken` of them, up to the first pair of another kind (another memo
+// key, e.g. a drug against one embedded in the wall): returns how many it did. 0 = none, having changed
+// nothing: then the scalar loop takes the next `scalar_next` of them (1 when the first pair is of a kind
+// alone, W when the batch has a history to release or JKR without adhesion).
 template <unsigned F>
-DPIFLOW_LANE_TARGET bool System::pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
-                                            OverlapMax& om, bool any_embedded,
-                                            std::integral_constant<int, lanes::DPIFLOW_LANE_NS::W>) {
+DPIFLOW_LANE_TARGET int System::pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
+                                           OverlapMax& om, bool any_embedded, int& scalar_next,
+                                           std::integral_constant<int, lanes::DPIFLOW_LANE_NS::W>) {
   using namespace lanes::DPIFLOW_LANE_NS;
   static_assert((F & (kHertz | kJkr)) != 0 && (F & kLog) == 0, "the lanes cover Hertz and JKR, no log");
   constexpr bool kHistory = (F & (kMindlin | kJkr)) != 0;
@@ -261,12 +264,15 @@ DPIFLOW_LANE_TARGET bool System::pair_lanes(const int* near, PairMemo& memo, con
   ContactHistory* hist = list_.hist.data();
   alignas(32) int ii[W], jj[W];
   ContactHistory* h[W];
-  const PairParams* p = nullptr;
   for (int l = 0; l < W; ++l) {
     const auto k = static_cast<std::size_t>(near[l]);
     ii[l] = pi[k];
     jj[l] = pj[k];
     h[l] = hist + k;
+  }
+  const PairParams* p = nullptr;
+  int taken = W;
+  for (int l = 0; l < W; ++l) {
     const auto i = static_cast<std::size_t>(ii[l]), j = static_cast<std::size_t>(jj[l]);
     const PairParams* pk = &materials.pair(P.material[i], P.material[j]);
     const double ri = P.radius[i], rj = P.radius[j], inv_m = P.inv_mass[i] + P.inv_mass[j], mi = P.mass[i];
@@ -274,15 +280,19 @@ DPIFLOW_LANE_TARGET bool System::pair_lanes(const int* near, PairMemo& memo, con
       p = pk;
       if (!memo.holds(pk, ri, rj, inv_m, mi)) refresh_memo<F, false>(memo, pk, ri, rj, inv_m, mi, lc.h_min);
     } else if (!memo.holds(pk, ri, rj, inv_m, mi)) {
-      return false;
+      taken = l;
+      break;
     }
   }
-  if (kJ && !(p->work > 0)) return false;  // JKR without adhesion: the scalar loop's Hertz branch
+  scalar_next = W;
+  if (taken == 1) scalar_next = 1;
+  if (taken == 1 || (kJ && !(p->work > 0))) return 0;  // JKR without adhesion: the scalar's Hertz branch
+  const int act = taken == W ? kAll : (1 << taken) - 1;
   const auto vi = load_index(ii), vj = load_index(jj);
   const auto vi3 = times3(vi), vj3 = times3(vj);
   const double* x = P.x[0].data();
   LaneContact c;
-  c.use = all_ones();
+  c.use = mask(act);
   V xi0, xi1, xi2, xj0, xj1, xj2;
   // the particles' 3-vectors: four doubles at each (the fourth is the next particle's, unused), unless
   // one of them is the last particle, whose fourth would lie past the array: then gathered
@@ -309,18 +319,19 @@ DPIFLOW_LANE_TARGET bool System::pair_lanes(const int* near, PairMemo& memo, con
   if constexpr (kHistory) load_history<kJ>(h, c, w4);
   LaneResult r;
   lane_kernel<F>(c, memo, *p, lc, r);
-  const int touching = bits(r.touch);
+  const int touching = bits(r.touch) & act;
   if constexpr (kHistory)
-    if (touching != kAll)
-      for (int l = 0; l < W; ++l)
-        if (!(touching & (1 << l)) && h[l]->live) return false;  // to release
-  if constexpr (kHistory) store_history<F>(h, all_ones(), c, r, w4);
-  for (int l = 0; l < W; ++l)
+    if (touching != act)
+      for (int l = 0; l < taken; ++l)
+        if (!(touching & (1 << l)) && h[l]->live) return 0;  // to release
+  // lanes past `taken` store their histories back as they were
+  if constexpr (kHistory) store_history<F>(h, mask(act), c, r, w4);
+  for (int l = 0; l < taken; ++l)
     if (touching & (1 << l)) h[l]->live = true;
   if (any_embedded) {
     alignas(64) double dist_[W];
     store(dist_, dist);
-    for (int l = 0; l < W; ++l) {
+    for (int l = 0; l < taken; ++l) {
       const auto i = static_cast<std::size_t>(ii[l]), j = static_cast<std::size_t>(jj[l]);
       if (dist_[l] < sr) {
         if (embedded_[i]) backed_[j] = 1;
@@ -328,13 +339,13 @@ DPIFLOW_LANE_TARGET bool System::pair_lanes(const int* near, PairMemo& memo, con
       }
     }
   }
-  lane_maxima(r, touching, kAll, std::min(memo.ri, memo.rj), ii, jj, lc, om);
+  lane_maxima(r, touching, act, std::min(memo.ri, memo.rj), ii, jj, lc, om);
   // the forces and torques, pair by pair in the scalar order (a particle may be in more than one lane)
   alignas(64) double f[3][W], ti[3][W], tj[3][W];
   spill3(f, r.f0, r.f1, r.f2);
   spill3(ti, r.ti0, r.ti1, r.ti2);
   spill3(tj, r.tj0, r.tj1, r.tj2);
-  for (int l = 0; l < W; ++l) {
+  for (int l = 0; l < taken; ++l) {
     double* fi = P.f[static_cast<std::size_t>(ii[l])].data();
     double* fj = P.f[static_cast<std::size_t>(jj[l])].data();
     fi[0] += f[0][l];
@@ -356,7 +367,7 @@ DPIFLOW_LANE_TARGET bool System::pair_lanes(const int* near, PairMemo& memo, con
   }
   ++stats_.lane_batches;
   if constexpr (W == 8) ++stats_.wide_lane_batches;
-  return true;
+  return taken;
 }
 
 // NOLINTEND

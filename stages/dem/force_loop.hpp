@@ -206,20 +206,28 @@ void System::compute_forces() {
     for (std::size_t q = 0; q < nn; ++q) {
 #if DPIFLOW_LANES
       if constexpr (kLanes) {
-        if (lanes_ == 8 && q >= narrow_until && q + 8 <= nn) {
-          if (pair_lanes<F>(near + q, memo, lc, om, any_embedded, std::integral_constant<int, 8>{})) {
-            q += 7;
+        // a batch may end early, at a pair of another kind (pair_lanes); the scalar loop takes what the
+        // lanes hand back: one pair of a kind alone, or a batch with a history to release
+        int scalar_next = 0;
+        if (lanes_ == 8 && q >= narrow_until && q >= scalar_until && q + 8 <= nn) {
+          if (const int done = pair_lanes<F>(near + q, memo, lc, om, any_embedded, scalar_next,
+                                             std::integral_constant<int, 8>{})) {
+            q += static_cast<std::size_t>(done) - 1;
             continue;
           }
-          narrow_until = q + 8;  // these eight four at a time
+          if (scalar_next == 1)
+            scalar_until = q + 1;
+          else
+            narrow_until = q + 8;  // these eight four at a time
           ++stats_.lane_handbacks;
         }
         if (lanes_ >= 4 && q >= scalar_until && q + 4 <= nn) {
-          if (pair_lanes<F>(near + q, memo, lc, om, any_embedded, std::integral_constant<int, 4>{})) {
-            q += 3;
+          if (const int done = pair_lanes<F>(near + q, memo, lc, om, any_embedded, scalar_next,
+                                             std::integral_constant<int, 4>{})) {
+            q += static_cast<std::size_t>(done) - 1;
             continue;
           }
-          scalar_until = q + 4;
+          scalar_until = q + static_cast<std::size_t>(scalar_next);
           ++stats_.lane_handbacks;
         }
       }

@@ -165,12 +165,13 @@ class System {
                                                          PairMemo& memo, const LoopConstants& lc,
                                                          OverlapMax& om, std::integral_constant<int, 8>);
   template <unsigned F>
-  [[gnu::target("avx2")]] bool pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
-                                          OverlapMax& om, bool any_embedded, std::integral_constant<int, 4>);
+  [[gnu::target("avx2")]] int pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
+                                         OverlapMax& om, bool any_embedded, int& scalar_next,
+                                         std::integral_constant<int, 4>);
   template <unsigned F>
-  [[gnu::target("avx512f,avx512dq")]] bool pair_lanes(const int* near, PairMemo& memo,
-                                                      const LoopConstants& lc, OverlapMax& om,
-                                                      bool any_embedded, std::integral_constant<int, 8>);
+  [[gnu::target("avx512f,avx512dq")]] int pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
+                                                     OverlapMax& om, bool any_embedded, int& scalar_next,
+                                                     std::integral_constant<int, 8>);
 #endif
 
   std::vector<WallEntry> walls_;

@@ -62,8 +62,11 @@ M += [
  (L,'pinch','        to_embed_.push_back(static_cast<int>(i));','        (void)0;'),
  (L,'memo-key','} else if (!memo.holds(pk, ri, cv.r, inv_m, mi)) {\n        return false;','} else if (!memo.holds(pk, ri, cv.r, inv_m, mi)) {\n        (void)0;'),
  (L,'skip-embedded','|| cv.large_before(i) || embedded_[i]) continue;','|| cv.large_before(i)) continue;'),
- (L,'pair-release','if (!(touching & (1 << l)) && h[l]->live) return false;','(void)0;'),
- (L,'pair-memo','} else if (!memo.holds(pk, ri, rj, inv_m, mi)) {\n      return false;','} else if (!memo.holds(pk, ri, rj, inv_m, mi)) {\n      (void)0;'),
+ (L,'pair-release','if (!(touching & (1 << l)) && h[l]->live) return 0;','(void)0;'),
+ (L,'pair-memo','} else if (!memo.holds(pk, ri, rj, inv_m, mi)) {\n      taken = l;','} else if (!memo.holds(pk, ri, rj, inv_m, mi)) {\n      (void)0;'),
+ (L,'pair-partial','  for (int l = 0; l < taken; ++l) {\n    double* fi','  for (int l = 0; l < W; ++l) {\n    double* fi'),
+ (L,'pair-partial-history','store_history<F>(h, mask(act), c, r, w4);','store_history<F>(h, all_ones(), c, r, w4);'),
+ (L,'pair-partial-live','  for (int l = 0; l < taken; ++l)\n    if (touching & (1 << l)) h[l]->live = true;','  for (int l = 0; l < W; ++l)\n    if (bits(r.touch) & (1 << l)) h[l]->live = true;'),
 ]
 M += [
  (O8,'w8-minus-order','lanes::minus_in_order(lanes::minus_in_order(acc, low(v)), high(v))','lanes::minus_in_order(lanes::minus_in_order(acc, high(v)), low(v))'),
