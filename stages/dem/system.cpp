@@ -60,7 +60,7 @@ int lane_width(int option, const char* env) {
                                   "'");
   }
   if (cap >= 8 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-      __builtin_cpu_supports("avx512vl"))
+      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("bmi2"))
     return 8;
   if (cap >= 4 && __builtin_cpu_supports("avx2")) return 4;
   return 0;
@@ -175,7 +175,7 @@ void System::init(double dt) {
 #if defined(__x86_64__) && defined(__GNUC__)
   // DPIFLOW_LANES=0, 4 or 8 in the environment caps the width for a whole run (benchmarks compare the paths)
   lanes_ = lane_width(options.lanes, std::getenv("DPIFLOW_LANES"));
-  for (auto& b : body_) b->use_lanes(lanes_ >= 4);
+  for (auto& b : body_) b->use_lanes(lanes_);
 #else
   lanes_ = 0;
 #endif
@@ -257,9 +257,12 @@ void System::step() {
   const double* ii = P.inv_inertia.data();
   std::size_t start = 0;  // the particles before it went through the lanes (integrator_lanes.hpp)
 #if DPIFLOW_LANES
-  if (lanes_ >= 4) {
+  if (lanes_ == 8) {
+    start = n - n % 8;
+    lanes::w8::kick_drift_lanes(P, start, hdt, dt);
+  } else if (lanes_ >= 4) {
     start = n - n % 4;
-    kick_drift_lanes(P, start, hdt, dt);
+    lanes::w4::kick_drift_lanes(P, start, hdt, dt);
   }
 #endif
   for (std::size_t i = start; i < n; ++i) {
@@ -289,7 +292,10 @@ void System::step() {
   auto kick = [&](auto track) {
     double v2 = 0;
 #if DPIFLOW_LANES
-    if (lanes_ >= 4) v2 = kick_lanes(P, start, hdt, decltype(track)::value);
+    if (lanes_ == 8)
+      v2 = lanes::w8::kick_lanes(P, start, hdt, decltype(track)::value);
+    else if (lanes_ >= 4)
+      v2 = lanes::w4::kick_lanes(P, start, hdt, decltype(track)::value);
 #endif
     for (std::size_t i = start; i < n; ++i) {
       const double a = hdt * im[i], b = hdt * ii[i];

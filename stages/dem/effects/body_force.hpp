@@ -16,9 +16,9 @@ class BodyForce {
   // Potential energy of the particles under this force (conservative forces only, else 0).
   virtual double potential(const Particles&) const { return 0; }
   virtual bool conservative() const { return false; }
-  // Four particles at a time where the CPU has AVX2 (System::init passes its choice; the same bits either
-  // way): a force without a lane form ignores it.
-  virtual void use_lanes(bool) {}
+  // Particles four (AVX2) or eight (AVX-512) at a time: System::init passes the width it chose (0 = none;
+  // the same bits either way); a force without a lane form of that width ignores it.
+  virtual void use_lanes(int /*width*/) {}
 };
 
 // What the body-force factories may read from the scene.

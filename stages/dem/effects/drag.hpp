@@ -23,7 +23,7 @@ class Drag : public BodyForce {
   void apply(Particles& p, double t) override;
   // Drag force on a sphere of diameter d moving at v in a fluid moving at u.
   Vec3 force(double d, const Vec3& u, const Vec3& v) const;
-  void use_lanes(bool on) override { lanes_ = on; }
+  void use_lanes(int width) override { lanes_ = width >= 4; }
 
  private:
   // uniform and linear-shear flows: the flow velocity computed inline (no virtual call, no FlowSample)

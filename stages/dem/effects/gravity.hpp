@@ -10,9 +10,11 @@ class Gravity : public BodyForce {
   void apply(Particles& p, double t) override;
   double potential(const Particles& p) const override;
   bool conservative() const override { return true; }
+  void use_lanes(int width) override { wide_ = width == 8; }
 
  private:
   Vec3 g_;
+  bool wide_ = false;  // eight particles at a time (AVX-512)
 };
 
 std::unique_ptr<BodyForce> make_gravity(const BodyForceOptions& o);
