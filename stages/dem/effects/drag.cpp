@@ -1,16 +1,25 @@
 #include "stages/dem/effects/drag.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <numbers>
 #include <stdexcept>
+#include <type_traits>
 
 #include "stages/dem/effects/contact_state.hpp"
 #include "stages/dem/flow/simple_flows.hpp"
-#include "stages/dem/lane_ops.hpp"
+#include "stages/dem/lane_ops8.hpp"
 
 namespace dpiflow::dem {
 
 namespace {
+inline bool none_fixed8(const std::uint8_t* f) {
+  std::uint64_t b;
+  std::memcpy(&b, f, 8);
+  return b == 0;
+}
+
 // drag_coefficient() for one model, inline in the particle loop (root(): the same value as std::sqrt)
 template <DragModel M>
 inline double coefficient(double re) {
@@ -67,11 +76,18 @@ void Drag::apply_simple(Particles& p) const {
   double d_last = -1, re_per_s = 0, f_per_cd = 0, slip_f = 1;
   for (std::size_t i = 0; i < n; ++i) {
 #if DPIFLOW_LANES
-    // four at a time when all four are free and of the last diameter (the factors are then the same)
+    // eight (or four) at a time when all are free and of the last diameter (the factors are then the same)
     if constexpr (M == DragModel::DiFelice) {
-      if (lanes_ && i + 4 <= n && d_last > 0 &&
+      if (lanes_ == 8 && i + 8 <= n && d_last > 0 && none_fixed8(fixed + i) &&
+          di_felice_lanes<Shear>(p, i, d_last, re_per_s, f_per_cd, slip_f,
+                                 std::integral_constant<int, 8>{})) {
+        i += 7;
+        continue;
+      }
+      if (lanes_ >= 4 && i + 4 <= n && d_last > 0 &&
           (fixed[i] | fixed[i + 1] | fixed[i + 2] | fixed[i + 3]) == 0 &&
-          di_felice_lanes<Shear>(p, i, d_last, re_per_s, f_per_cd, slip_f)) {
+          di_felice_lanes<Shear>(p, i, d_last, re_per_s, f_per_cd, slip_f,
+                                 std::integral_constant<int, 4>{})) {
         i += 3;
         continue;
       }
@@ -106,46 +122,16 @@ void Drag::apply_simple(Particles& p) const {
 }
 
 #if DPIFLOW_LANES
-// The scalar loop's arithmetic in its order per lane (the same bits): the profile's clamp as std::clamp, the
-// lanes with |u - v| = 0 (ss <= 0) left alone.
-template <bool Shear>
-[[gnu::target("avx2")]] bool Drag::di_felice_lanes(Particles& p, std::size_t i, double d, double re_per_s,
-                                                   double f_per_cd, double slip_f) const {
-  using namespace lanes;
-  const __m256d r = _mm256_loadu_pd(p.radius.data() + i);
-  if (bits(eq(mul(set1(2.0), r), set1(d))) != 0xF) return false;
-  const Vec3& uo = Shear ? shear_->u_outer() : uniform_->velocity();
-  __m256d u0 = set1(uo.x()), u1 = set1(uo.y()), u2 = set1(uo.z());
-  if constexpr (Shear) {
-    const Vec3 &o = shear_->origin(), &nn = shear_->normal();
-    __m256d x0, x1, x2;
-    load3(p.x[0].data() + 3 * i, x0, x1, x2);
-    const __m256d y = dot(sub(x0, set1(o.x())), sub(x1, set1(o.y())), sub(x2, set1(o.z())), set1(nn.x()),
-                          set1(nn.y()), set1(nn.z()));
-    const __m256d q = div(y, set1(shear_->thickness()));
-    const __m256d zero = _mm256_setzero_pd(), one = set1(1.0);
-    const __m256d k = pick(lt(q, zero), zero, pick(lt(one, q), one, q));  // std::clamp(q, 0, 1)
-    u0 = mul(u0, k);
-    u1 = mul(u1, k);
-    u2 = mul(u2, k);
-  }
-  __m256d v0, v1, v2;
-  load3(p.v[0].data() + 3 * i, v0, v1, v2);
-  const __m256d s0 = sub(u0, v0), s1 = sub(u1, v1), s2 = sub(u2, v2);
-  const __m256d ss = dot(s0, s1, s2, s0, s1, s2);
-  const __m256d moving = nle(ss, _mm256_setzero_pd());
-  const __m256d s = sqrt(ss);
-  const __m256d re = mul(set1(re_per_s), s);
-  const __m256d c = add(set1(0.63), div(set1(4.8), sqrt(re)));
-  __m256d fd = mul(mul(mul(c, c), set1(f_per_cd)), s);
-  if (cunningham_) fd = mul(fd, set1(slip_f));
-  double* f = p.f[0].data() + 3 * i;
-  __m256d f0, f1, f2;
-  load3(f, f0, f1, f2);
-  store3(f, pick(moving, add(f0, mul(fd, s0)), f0), pick(moving, add(f1, mul(fd, s1)), f1),
-         pick(moving, add(f2, mul(fd, s2)), f2));
-  return true;
-}
+#define DPIFLOW_LANE_NS w4
+#define DPIFLOW_LANE_TARGET DPIFLOW_TARGET_AVX2
+#include "stages/dem/effects/drag_lanes.inc"
+#undef DPIFLOW_LANE_NS
+#undef DPIFLOW_LANE_TARGET
+#define DPIFLOW_LANE_NS w8
+#define DPIFLOW_LANE_TARGET DPIFLOW_TARGET_AVX512
+#include "stages/dem/effects/drag_lanes.inc"
+#undef DPIFLOW_LANE_NS
+#undef DPIFLOW_LANE_TARGET
 #endif
 
 void Drag::apply(Particles& p, double t) {
