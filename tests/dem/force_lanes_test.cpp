@@ -9,11 +9,13 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <memory>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -188,6 +190,31 @@ TEST_F(Lanes, EachSubsetOfTheHertzEffectsGivesTheScalarLoopsBits) {
   expect_bitwise_equal({"hertz", "vdw"}, false, 300);
   expect_bitwise_equal({"hertz", "damping", "mindlin"}, true, 300);
   expect_bitwise_equal({"hertz", "rolling"}, false, 300);
+}
+
+TEST_F(Lanes, TheEnvironmentCapsTheWidth) {
+  // DPIFLOW_LANES=0, 4 or 8 caps SystemOptions::lanes for a run (benchmarks compare the paths with it)
+  const std::vector<std::string> fx{"hertz", "damping", "mindlin", "vdw"};
+  ::setenv("DPIFLOW_LANES", "0", 1);
+  const Outcome off = run(fx, false, 8, 20);
+  ::setenv("DPIFLOW_LANES", "4", 1);
+  const Outcome four = run(fx, false, 8, 20);
+  ::setenv("DPIFLOW_LANES", "8", 1);
+  const Outcome eight = run(fx, false, 4, 20);  // the option caps too
+  ::setenv("DPIFLOW_LANES", "wide", 1);
+  try {
+    run(fx, false, 8, 1);
+    ADD_FAILURE() << "DPIFLOW_LANES=wide was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("DPIFLOW_LANES must be 0, 4 or 8"), std::string::npos) << e.what();
+  }
+  ::unsetenv("DPIFLOW_LANES");
+  EXPECT_EQ(off.lane_batches, 0);
+  EXPECT_GT(four.lane_batches, 0);
+  EXPECT_EQ(four.wide_batches, 0);
+  EXPECT_EQ(eight.wide_batches, 0);
+  expect_same_bits(off, four, 4);
+  expect_same_bits(off, eight, 4);
 }
 
 TEST_F(Lanes, TheSceneHasWhatTheLanesMustMatch) {
