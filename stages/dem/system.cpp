@@ -55,9 +55,9 @@ int lane_width(int option, const char* env) {
     const std::string e(env);
     if (e == "0" || e == "4" || e == "8")
       cap = std::min(cap, std::stoi(e));
-    else
-      throw std::invalid_argument("DPIFLOW_LANES must be 0, 4 or 8 (the widest lanes to use), got '" + e +
-                                  "'");
+    else if (e != "1")  // 1: on, the widest (as before there were two widths)
+      throw std::invalid_argument(
+          "DPIFLOW_LANES must be 0, 4 or 8 (the widest lanes to use; 1 = the widest), got '" + e + "'");
   }
   if (cap >= 8 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
       __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("bmi2"))

@@ -62,11 +62,11 @@ struct SystemOptions {
   double energy_tolerance = 0.01;  // guard: allowed energy growth / energy scale, conservative scenes only
   BodyForceOptions body;           // gravity vector, flow, drag model
   AdaptiveStep adaptive;           // off by default: the step given to init() throughout
-  // The widest lanes to use: the force loop eight contacts at a time where the CPU has AVX-512 (F and DQ),
-  // else four where it has AVX2, the integrator and the drag four particles at a time (force_lanes.hpp,
-  // integrator_lanes.hpp): the same results to the last bit as the scalar loops. 8 = the widest the CPU
-  // has, 4 = AVX2 at most, 0 = the scalar loops only (tests compare them; the environment variable
-  // DPIFLOW_LANES=0, 4 or 8 caps a run the same way).
+  // The widest lanes to use: the force loop, the integrator, the drag and gravity eight contacts or
+  // particles at a time where the CPU has AVX-512 (F, DQ, VL, BMI2), else four where it has AVX2
+  // (force_lanes.hpp, integrator_lanes.hpp): the same results to the last bit as the scalar loops. 8 = the
+  // widest the CPU has, 4 = AVX2 at most, 0 = the scalar loops only (tests compare them; the environment
+  // variable DPIFLOW_LANES=0, 4 or 8 caps a run the same way, 1 = the widest).
   int lanes = 8;
 };
 

@@ -199,7 +199,7 @@ TEST_F(Lanes, TheEnvironmentCapsTheWidth) {
   const Outcome off = run(fx, false, 8, 20);
   ::setenv("DPIFLOW_LANES", "4", 1);
   const Outcome four = run(fx, false, 8, 20);
-  ::setenv("DPIFLOW_LANES", "8", 1);
+  ::setenv("DPIFLOW_LANES", "1", 1);            // on: the widest the option and the CPU allow
   const Outcome eight = run(fx, false, 4, 20);  // the option caps too
   ::setenv("DPIFLOW_LANES", "wide", 1);
   try {
