@@ -52,8 +52,12 @@ void coated_carrier(System& s, const std::vector<std::string>& effects, bool ada
     const double phi = k * std::numbers::pi * (3 - std::sqrt(5.0));
     const double rho = std::sqrt(1 - zc * zc);
     const Vec3 dir(rho * std::cos(phi), rho * std::sin(phi), zc);
-    const double r = (k % 9 == 4) ? 1.2 * rd : rd;  // a second size: another memo key
-    const double gap = -40e-9 + 200e-9 * (0.5 + 0.5 * u(rng));
+    // a run of drugs (k in [200, 240)) of one size, all in range and none stacked: whole batches of eight
+    // for the carrier's lanes (the large body's share summed in order over all eight)
+    const bool run_of_one = k >= 200 && k < 240;
+    const double r = (k % 9 == 4 && !run_of_one) ? 1.2 * rd : rd;  // a second size: another memo key
+    const double gap =
+        run_of_one ? -30e-9 + 60e-9 * (0.5 + 0.5 * u(rng)) : -40e-9 + 200e-9 * (0.5 + 0.5 * u(rng));
     const Vec3 pos = c + (rc + r + gap) * dir;
     if (pos.z() < r + 0.05e-6) continue;
     const Vec3 dv(u(rng), u(rng), u(rng));  // up to 0.17 m/s relative to the carrier
@@ -62,7 +66,7 @@ void coated_carrier(System& s, const std::vector<std::string>& effects, bool ada
     // beyond the range, also of the last drug of a batch whose other three have gone)
     const Vec3 away = (k >= 400 && k < 440) ? Vec3((0.5 + 0.0125 * (k - 400)) * dir) : Vec3::Zero();
     s.particles.add(pos, 2 * r, 1490, md, v + 0.1 * dv + away, w);
-    if (k % 3 == 0) continue;
+    if (k % 3 == 0 || run_of_one) continue;
     // a second drug on top of two in three: drug-drug pairs, from 40 nm of overlap to 160 nm apart
     const double gap2 = -40e-9 + 200e-9 * (0.5 + 0.5 * u(rng));
     const Vec3 side(u(rng), u(rng), u(rng));
