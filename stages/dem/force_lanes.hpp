@@ -37,6 +37,10 @@ namespace dpiflow::dem {
 #define DPIFLOW_LANE_TARGET DPIFLOW_TARGET_AVX512
 #include "stages/dem/force_lanes.inc"
 #undef DPIFLOW_LANE_NS
+
+#define DPIFLOW_LANE_NS w16
+#include "stages/dem/force_lanes.inc"
+#undef DPIFLOW_LANE_NS
 #undef DPIFLOW_LANE_FN
 #undef DPIFLOW_LANE_TARGET
 

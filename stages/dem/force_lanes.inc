@@ -73,11 +73,13 @@ DPIFLOW_LANE_FN void fetch3(bool by_rows, const double* base, const int* idx, I 
 
 }  // namespace lanes::DPIFLOW_LANE_NS
 
-// Drugs i0 .. i0+W-1 against the large body of `cv`, as W turns of the scalar carrier loop would do them.
-// Returns false, having changed nothing (the memo is a cache, not state), when they have to go through the
-// scalar loop.
+// The drugs idx[0 .. W-1] against the large body of `cv`, as W turns of the scalar carrier loop would do
+// them: drugs in its range, in increasing order, none of the scalar loop's skips (force_loop.hpp, the
+// carrier's range pass, lists them). Returns false, having changed nothing (the memo is a cache, not state),
+// when they have to go through the scalar loop: drugs of another kind (another memo key) than the first,
+// JKR without adhesion, or a history to release.
 template <unsigned F>
-DPIFLOW_LANE_TARGET bool System::carrier_lanes(std::size_t i0, const CarrierView& cv, PairMemo& memo,
+DPIFLOW_LANE_TARGET bool System::carrier_lanes(const int* idx, const CarrierView& cv, PairMemo& memo,
                                                const LoopConstants& lc, OverlapMax& om,
                                                std::integral_constant<int, lanes::DPIFLOW_LANE_NS::W>) {
   using namespace lanes::DPIFLOW_LANE_NS;
@@ -85,163 +87,105 @@ DPIFLOW_LANE_TARGET bool System::carrier_lanes(std::size_t i0, const CarrierView
   constexpr bool kHistory = (F & (kMindlin | kJkr)) != 0;
   constexpr bool kJ = (F & kJkr) != 0;
   auto& P = particles;
-  const double* rad = P.radius.data() + i0;
-  ContactHistory* hist = cv.hist + i0;
-  V x0, x1, x2;
-  load3(P.x[0].data() + 3 * i0, x0, x1, x2);
-  const V d0 = sub(x0, set1(cv.x[0])), d1 = sub(x1, set1(cv.x[1])), d2 = sub(x2, set1(cv.x[2]));
-  const V sum_r = add(load(rad), set1(cv.r));
-  const V lim = add(sum_r, set1(range_));
-  const V dd = dot(d0, d1, d2, d0, d1, d2);
-  const int out = bits(gt(dd, mul(lim, lim)));
-  if (out == kAll) {  // all beyond the range: releases only
-    if constexpr (kHistory)
-      for (int k = 0; k < W; ++k)
-        if (hist[k].live) return false;
-    ++stats_.lane_batches;
-    if constexpr (W == 8) ++stats_.wide_lane_batches;
-    return true;
-  }
-  // what the scalar loop does apart, per drug: releases, skips, and the memo's key. First the common case:
-  // all in range, none to skip, all of one kind
-  int active = 0;
-  const PairParams* p = nullptr;
-  if (out == 0 && !cv.fixed && cv.n_before == 0 && (cv.index < i0 || cv.index - i0 >= W) &&
-      !any_set(embedded_.data() + i0)) {
-    const int* mat = P.material.data() + i0;
-    bool one_material = true;
-    for (int k = 1; k < W; ++k) one_material = one_material && mat[k] == mat[0];
-    if (one_material) {
-      p = &materials.pair(mat[0], cv.material);
-      const double ri = rad[0], inv_m = P.inv_mass[i0] + cv.inv_m, mi = P.mass[i0];
-      if (!memo.holds(p, ri, cv.r, inv_m, mi)) refresh_memo<F, false>(memo, p, ri, cv.r, inv_m, mi, lc.h_min);
-      const M same = both(both(eq(load(rad), set1(ri)), eq(load(P.mass.data() + i0), set1(mi))),
-                          eq(add(load(P.inv_mass.data() + i0), set1(cv.inv_m)), set1(inv_m)));
-      if (bits(same) == kAll) active = kAll;
-    }
-  }
-  if (active == 0) {
-    p = nullptr;
-    for (int k = 0; k < W; ++k) {
-      const std::size_t i = i0 + static_cast<std::size_t>(k);
-      if (out & (1 << k)) {
-        if (kHistory && hist[k].live) return false;
-        continue;
-      }
-      // the scalar loop's skips (no release either)
-      if (i == cv.index || (cv.fixed && P.fixed[i]) || cv.large_before(i) || embedded_[i]) continue;
-      const PairParams* pk = &materials.pair(P.material[i], cv.material);
-      const double ri = rad[k], inv_m = P.inv_mass[i] + cv.inv_m, mi = P.mass[i];
-      if (!p) {
-        p = pk;
-        if (!memo.holds(pk, ri, cv.r, inv_m, mi))
-          refresh_memo<F, false>(memo, pk, ri, cv.r, inv_m, mi, lc.h_min);
-      } else if (!memo.holds(pk, ri, cv.r, inv_m, mi)) {
-        return false;
-      }
-      active |= 1 << k;
-    }
-    if (active == 0) {
-      ++stats_.lane_batches;
-      if constexpr (W == 8) ++stats_.wide_lane_batches;
-      return true;
-    }
-  }
+  // the memo's key: the first drug's, and every other drug's the same
+  const auto i0 = static_cast<std::size_t>(idx[0]);
+  const int mat0 = P.material[i0];
+  for (int k = 1; k < W; ++k)
+    if (P.material[static_cast<std::size_t>(idx[k])] != mat0) return false;
+  const PairParams* p = &materials.pair(mat0, cv.material);
+  const double ri = P.radius[i0], inv_m = P.inv_mass[i0] + cv.inv_m, mi = P.mass[i0];
+  if (!memo.holds(p, ri, cv.r, inv_m, mi)) refresh_memo<F, false>(memo, p, ri, cv.r, inv_m, mi, lc.h_min);
+  const auto vi = load_index(idx);
+  const M same =
+      both(both(eq(gather(P.radius.data(), vi), set1(ri)), eq(gather(P.mass.data(), vi), set1(mi))),
+           eq(add(gather(P.inv_mass.data(), vi), set1(cv.inv_m)), set1(inv_m)));
+  if (bits(same) != kAll) return false;
   if (kJ && !(p->work > 0)) return false;  // JKR without adhesion: the scalar loop's Hertz branch
+  const auto vi3 = times3(vi);
+  // the drugs' 3-vectors: four doubles at each (the fourth is the next particle's, unused), unless one of
+  // them is the last particle, whose fourth would lie past the array: then gathered
+  int last = 0;
+  for (int k = 0; k < W; ++k) last = std::max(last, idx[k]);
+  const bool by_rows = static_cast<std::size_t>(last) + 1 < P.size();
   LaneContact c;
-  const M act = mask(active);
-  c.use = act;
-  const V dist = sqrt(dd);
+  c.use = all_ones();
+  V x0, x1, x2;
+  fetch3(by_rows, P.x[0].data(), idx, vi3, x0, x1, x2);
+  const V d0 = sub(x0, set1(cv.x[0])), d1 = sub(x1, set1(cv.x[1])), d2 = sub(x2, set1(cv.x[2]));
+  const V dist = sqrt(dot(d0, d1, d2, d0, d1, d2));
   const V inv = div(set1(1.0), dist);
   c.n0 = mul(d0, inv);
   c.n1 = mul(d1, inv);
   c.n2 = mul(d2, inv);
-  c.gap = sub(dist, sum_r);
-  load3(P.v[0].data() + 3 * i0, c.vi0, c.vi1, c.vi2);
-  load3(P.w[0].data() + 3 * i0, c.wi0, c.wi1, c.wi2);
+  const double sum_r = ri + cv.r;
+  c.gap = sub(dist, set1(sum_r));
+  fetch3(by_rows, P.v[0].data(), idx, vi3, c.vi0, c.vi1, c.vi2);
+  fetch3(by_rows, P.w[0].data(), idx, vi3, c.wi0, c.wi1, c.wi2);
   c.vj0 = set1(cv.v[0]);
   c.vj1 = set1(cv.v[1]);
   c.vj2 = set1(cv.v[2]);
   c.wj0 = set1(cv.w[0]);
   c.wj1 = set1(cv.w[1]);
   c.wj2 = set1(cv.w[2]);
-  if constexpr ((F & kRolling) != 0) c.iis = add(load(P.inv_inertia.data() + i0), set1(cv.inv_i));
+  if constexpr ((F & kRolling) != 0) c.iis = add(gather(P.inv_inertia.data(), vi), set1(cv.inv_i));
   ContactHistory* h[W];
-  for (int k = 0; k < W; ++k) h[k] = hist + k;
+  for (int k = 0; k < W; ++k) h[k] = cv.hist + idx[k];
   [[maybe_unused]] V w4;  // the word after jkr_sf (live), stored back as it was
   if constexpr (kHistory) load_history<kJ>(h, c, w4);
   LaneResult r;
   lane_kernel<F>(c, memo, *p, lc, r);
-  const int touching = bits(r.touch) & active;
+  const int touching = bits(r.touch);
   if constexpr (kHistory)
-    if (active & ~touching)
+    if (touching != kAll)
       for (int k = 0; k < W; ++k)
-        if ((active & ~touching & (1 << k)) && hist[k].live) return false;  // to release
-  // the drugs' forces and torques: their own lanes
-  {
-    double* fp = P.f[0].data() + 3 * i0;
-    V a0, a1, a2;
-    load3(fp, a0, a1, a2);
-    store3(fp, pick(act, add(a0, r.f0), a0), pick(act, add(a1, r.f1), a1), pick(act, add(a2, r.f2), a2));
-  }
-  if constexpr ((F & (kMindlin | kRolling)) != 0) {
-    double* tp = P.t[0].data() + 3 * i0;
-    V a0, a1, a2;
-    load3(tp, a0, a1, a2);
-    store3(tp, pick(act, add(a0, r.ti0), a0), pick(act, add(a1, r.ti1), a1), pick(act, add(a2, r.ti2), a2));
-  }
-  // the histories (those of lanes not touching come back as they were, and those of lanes not taken too),
-  // the contacts' flags
-  if constexpr (kHistory) store_history<F>(h, act, c, r, w4);
+        if (!(touching & (1 << k)) && h[k]->live) return false;  // to release
+  // the histories (those of lanes not touching come back as they were), the contacts' flags
+  if constexpr (kHistory) store_history<F>(h, all_ones(), c, r, w4);
   for (int k = 0; k < W; ++k)
-    if (touching & (1 << k)) hist[k].live = true;
-  // the large body's share, lane by lane in the scalar order
-  double* fl = P.f[cv.index].data();
-  double* tl = P.t[cv.index].data();
+    if (touching & (1 << k)) h[k]->live = true;
+  // the drugs' forces and torques (each drug in one lane), then the large body's share, lane by lane in the
+  // scalar order
+  alignas(64) double f[3][W], t[3][W];
+  spill3(f, r.f0, r.f1, r.f2);
+  spill3(t, r.ti0, r.ti1, r.ti2);
   constexpr bool kTorque = (F & (kMindlin | kRolling)) != 0;
-  if (active == kAll) {
-    fl[0] = minus_in_order(fl[0], r.f0);
-    fl[1] = minus_in_order(fl[1], r.f1);
-    fl[2] = minus_in_order(fl[2], r.f2);
-    if constexpr (kTorque) {
-      tl[0] = plus_in_order(tl[0], r.tj0);
-      tl[1] = plus_in_order(tl[1], r.tj1);
-      tl[2] = plus_in_order(tl[2], r.tj2);
-    }
-  } else {
-    alignas(64) double f[3][W], t[3][W];
-    spill3(f, r.f0, r.f1, r.f2);
-    spill3(t, r.tj0, r.tj1, r.tj2);
-    for (int k = 0; k < W; ++k) {
-      if (!(active & (1 << k))) continue;
-      fl[0] -= f[0][k];
-      fl[1] -= f[1][k];
-      fl[2] -= f[2][k];
-      if constexpr (kTorque) {
-        tl[0] += t[0][k];
-        tl[1] += t[1][k];
-        tl[2] += t[2][k];
-      }
-    }
-  }
-  int idx[W], jdx[W];
   for (int k = 0; k < W; ++k) {
-    idx[k] = static_cast<int>(i0) + k;
-    jdx[k] = static_cast<int>(cv.index);
+    double* fi = P.f[static_cast<std::size_t>(idx[k])].data();
+    fi[0] += f[0][k];
+    fi[1] += f[1][k];
+    fi[2] += f[2][k];
+    if constexpr (kTorque) {
+      double* ti = P.t[static_cast<std::size_t>(idx[k])].data();
+      ti[0] += t[0][k];
+      ti[1] += t[1][k];
+      ti[2] += t[2][k];
+    }
   }
-  lane_maxima(r, touching, active, std::min(memo.ri, cv.r), idx, jdx, lc, om);
-  if (cv.pinch && any_set(backed_.data() + i0)) {
+  double* fl = P.f[cv.index].data();
+  fl[0] = minus_in_order(fl[0], r.f0);
+  fl[1] = minus_in_order(fl[1], r.f1);
+  fl[2] = minus_in_order(fl[2], r.f2);
+  if constexpr (kTorque) {
+    double* tl = P.t[cv.index].data();
+    tl[0] = plus_in_order(tl[0], r.tj0);
+    tl[1] = plus_in_order(tl[1], r.tj1);
+    tl[2] = plus_in_order(tl[2], r.tj2);
+  }
+  int jdx[W];
+  for (int k = 0; k < W; ++k) jdx[k] = static_cast<int>(cv.index);
+  lane_maxima(r, touching, kAll, std::min(memo.ri, cv.r), idx, jdx, lc, om);
+  if (cv.pinch) {
     alignas(64) double dist_[W];
     store(dist_, dist);
     for (int k = 0; k < W; ++k) {
-      const std::size_t i = i0 + static_cast<std::size_t>(k);
-      if ((active & (1 << k)) && backed_[i] && !P.fixed[i] &&
-          (rad[k] + cv.r) - dist_[k] > options.pinch_overlap * rad[k])
+      const auto i = static_cast<std::size_t>(idx[k]);
+      if (backed_[i] && !P.fixed[i] && sum_r - dist_[k] > options.pinch_overlap * ri)
         to_embed_.push_back(static_cast<int>(i));
     }
   }
   ++stats_.lane_batches;
-  if constexpr (W == 8) ++stats_.wide_lane_batches;
+  if constexpr (W >= 8) ++stats_.wide_lane_batches;
+  if constexpr (W == 16) ++stats_.paired_lane_batches;
   return true;
 }
 
@@ -262,33 +206,33 @@ DPIFLOW_LANE_TARGET int System::pair_lanes(const int* near, PairMemo& memo, cons
   const int* pi = list_.pi.data();
   const int* pj = list_.pj.data();
   ContactHistory* hist = list_.hist.data();
-  alignas(32) int ii[W], jj[W];
-  ContactHistory* h[W];
-  for (int l = 0; l < W; ++l) {
-    const auto k = static_cast<std::size_t>(near[l]);
-    ii[l] = pi[k];
-    jj[l] = pj[k];
-    h[l] = hist + k;
-  }
-  const PairParams* p = nullptr;
-  int taken = W;
-  for (int l = 0; l < W; ++l) {
-    const auto i = static_cast<std::size_t>(ii[l]), j = static_cast<std::size_t>(jj[l]);
-    const PairParams* pk = &materials.pair(P.material[i], P.material[j]);
-    const double ri = P.radius[i], rj = P.radius[j], inv_m = P.inv_mass[i] + P.inv_mass[j], mi = P.mass[i];
-    if (l == 0) {
-      p = pk;
-      if (!memo.holds(pk, ri, rj, inv_m, mi)) refresh_memo<F, false>(memo, pk, ri, rj, inv_m, mi, lc.h_min);
-    } else if (!memo.holds(pk, ri, rj, inv_m, mi)) {
-      taken = l;
-      break;
-    }
-  }
+  alignas(64) int ii[W], jj[W];
+  const auto vk = load_index(near);
+  const auto vi = gather_int(pi, vk), vj = gather_int(pj, vk);
+  store_index(ii, vi);
+  store_index(jj, vj);
+  // the memo's key: the first pair's, then up to the first pair of another (the scalar loop's memo.holds:
+  // the same material pair, both radii, 1/m_i + 1/m_j and m_i)
+  const auto i0 = static_cast<std::size_t>(ii[0]), j0 = static_cast<std::size_t>(jj[0]);
+  const PairParams* p = &materials.pair(P.material[i0], P.material[j0]);
+  const double ri0 = P.radius[i0], rj0 = P.radius[j0], inv_m0 = P.inv_mass[i0] + P.inv_mass[j0],
+               mi0 = P.mass[i0];
+  if (!memo.holds(p, ri0, rj0, inv_m0, mi0)) refresh_memo<F, false>(memo, p, ri0, rj0, inv_m0, mi0, lc.h_min);
+  const M same_size =
+      both(eq(gather(P.radius.data(), vi), set1(ri0)), eq(gather(P.radius.data(), vj), set1(rj0)));
+  const M same_mass =
+      both(eq(add(gather(P.inv_mass.data(), vi), gather(P.inv_mass.data(), vj)), set1(inv_m0)),
+           eq(gather(P.mass.data(), vi), set1(mi0)));
+  const int same_material = eq_int(gather_int(P.material.data(), vi), set1_int(P.material[i0])) &
+                            eq_int(gather_int(P.material.data(), vj), set1_int(P.material[j0]));
+  const int same = (bits(both(same_size, same_mass)) & same_material) | 1;  // the first: the memo's own
+  const int taken = same == kAll ? W : __builtin_ctz(static_cast<unsigned>(~same));
   scalar_next = W;
   if (taken == 1) scalar_next = 1;
   if (taken == 1 || (kJ && !(p->work > 0))) return 0;  // JKR without adhesion: the scalar's Hertz branch
+  ContactHistory* h[W];
+  for (int l = 0; l < W; ++l) h[l] = hist + near[l];
   const int act = taken == W ? kAll : (1 << taken) - 1;
-  const auto vi = load_index(ii), vj = load_index(jj);
   const auto vi3 = times3(vi), vj3 = times3(vj);
   const double* x = P.x[0].data();
   LaneContact c;
@@ -296,9 +240,8 @@ DPIFLOW_LANE_TARGET int System::pair_lanes(const int* near, PairMemo& memo, cons
   V xi0, xi1, xi2, xj0, xj1, xj2;
   // the particles' 3-vectors: four doubles at each (the fourth is the next particle's, unused), unless
   // one of them is the last particle, whose fourth would lie past the array: then gathered
-  int last = 0;
-  for (int l = 0; l < W; ++l) last = std::max(last, std::max(ii[l], jj[l]));
-  const bool by_rows = static_cast<std::size_t>(last) + 1 < P.size();
+  const auto vlast = set1_int(static_cast<int>(P.size()) - 1);
+  const bool by_rows = (eq_int(vi, vlast) | eq_int(vj, vlast)) == 0;
   fetch3(by_rows, x, ii, vi3, xi0, xi1, xi2);
   fetch3(by_rows, x, jj, vj3, xj0, xj1, xj2);
   const V d0 = sub(xi0, xj0), d1 = sub(xi1, xj1), d2 = sub(xi2, xj2);
@@ -366,7 +309,8 @@ DPIFLOW_LANE_TARGET int System::pair_lanes(const int* near, PairMemo& memo, cons
     }
   }
   ++stats_.lane_batches;
-  if constexpr (W == 8) ++stats_.wide_lane_batches;
+  if constexpr (W >= 8) ++stats_.wide_lane_batches;
+  if constexpr (W == 16) ++stats_.paired_lane_batches;
   return taken;
 }
 

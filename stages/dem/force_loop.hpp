@@ -175,7 +175,7 @@ void System::compute_forces() {
     std::uint8_t* was_near = list_.was_near.data();
     std::size_t nn = 0, k0 = 0;
 #if DPIFLOW_LANES
-    if (lanes_ == 8) {  // eight at a time (range_lanes.hpp), the rest below
+    if (lanes_ >= 8) {  // eight at a time (range_lanes.hpp), the rest below
       k0 = npairs - npairs % 8;
       gone_.resize(k0);
       std::size_t ng = 0;
@@ -201,15 +201,29 @@ void System::compute_forces() {
       was_near[k] = in ? 1 : 0;
     }
 #if DPIFLOW_LANES
-    std::size_t scalar_until = 0, narrow_until = 0;
+    // the lanes' turns: sixteen at a time from `wide_from`, eight from `eight_from`, four from `scalar_until`
+    std::size_t scalar_until = 0, eight_from = 0, wide_from = 0;
 #endif
     for (std::size_t q = 0; q < nn; ++q) {
 #if DPIFLOW_LANES
       if constexpr (kLanes) {
-        // a batch may end early, at a pair of another kind (pair_lanes); the scalar loop takes what the
-        // lanes hand back: one pair of a kind alone, or a batch with a history to release
+        // a batch may end early, at a pair of another kind (pair_lanes); the next narrower lanes take what
+        // a batch hands back (sixteen: eight at a time; eight: four at a time), and the scalar loop one
+        // pair of a kind alone or four with a history to release
         int scalar_next = 0;
-        if (lanes_ == 8 && q >= narrow_until && q >= scalar_until && q + 8 <= nn) {
+        if (lanes_ >= 16 && q >= wide_from && q >= eight_from && q >= scalar_until && q + 16 <= nn) {
+          if (const int done = pair_lanes<F>(near + q, memo, lc, om, any_embedded, scalar_next,
+                                             std::integral_constant<int, 16>{})) {
+            q += static_cast<std::size_t>(done) - 1;
+            continue;
+          }
+          if (scalar_next == 1)
+            scalar_until = q + 1;
+          else
+            wide_from = q + 16;
+          ++stats_.lane_handbacks;
+        }
+        if (lanes_ >= 8 && q >= eight_from && q >= scalar_until && q + 8 <= nn) {
           if (const int done = pair_lanes<F>(near + q, memo, lc, om, any_embedded, scalar_next,
                                              std::integral_constant<int, 8>{})) {
             q += static_cast<std::size_t>(done) - 1;
@@ -218,7 +232,7 @@ void System::compute_forces() {
           if (scalar_next == 1)
             scalar_until = q + 1;
           else
-            narrow_until = q + 8;  // these eight four at a time
+            eight_from = q + 8;
           ++stats_.lane_handbacks;
         }
         if (lanes_ >= 4 && q >= scalar_until && q + 4 <= nn) {
@@ -249,7 +263,9 @@ void System::compute_forces() {
                          om);
     }
   }
-  // large bodies against everything else, directly
+  // large bodies against everything else, directly: with lanes in two passes, as for the listed pairs (a
+  // lean one that releases the histories of the particles out of range and lists those in it, in order,
+  // without the skips, then the contacts), else in one
   memo = PairMemo{};
   for (std::size_t l = 0; l < large_.size(); ++l) {
     const auto L = static_cast<std::size_t>(large_[l]);
@@ -273,30 +289,72 @@ void System::compute_forces() {
                          lh.data(),
                          large_.data(),
                          l};
+    // the particle i against the large body, from the range test on (dd: its squared centre distance)
+    const auto contact = [&](std::size_t i, double d0, double d1, double d2, double dd) {
+      const double sum_r = rad[i] + rl;
+      const double dist = root(dd);
+      const double inv = 1.0 / dist;
+      const double n[3] = {d0 * inv, d1 * inv, d2 * inv};
+      interact<F, false>(static_cast<int>(i), static_cast<int>(L), n, dist - sum_r, rl, vl, wl, P.inv_mass[L],
+                         P.inv_inertia[L], P.material[L], lh[i], kL ? llog + i : nullptr, memo, lc, om);
+      if (pinch && backed_[i] && !P.fixed[i] && sum_r - dist > options.pinch_overlap * rad[i])
+        to_embed_.push_back(static_cast<int>(i));
+    };
+    const auto skip = [&](std::size_t i) {
+      return i == L || (fixed_l && P.fixed[i]) || cv.large_before(i) || embedded_[i];
+    };
 #if DPIFLOW_LANES
-    std::size_t scalar_until = 0, narrow_until = 0;
-#endif
-    for (std::size_t i = 0; i < np; ++i) {
-#if DPIFLOW_LANES
-      if constexpr (kLanes) {
-        if (lanes_ == 8 && i >= narrow_until && i + 8 <= np) {
-          if (carrier_lanes<F>(i, cv, memo, lc, om, std::integral_constant<int, 8>{})) {
-            i += 7;
+    if constexpr (kLanes)
+      if (lanes_ >= 4) {
+        near_.resize(np);
+        int* cn = near_.data();
+        std::size_t m = 0;
+        for (std::size_t i = 0; i < np; ++i) {
+          const double d0 = x[3 * i] - xl0, d1 = x[3 * i + 1] - xl1, d2 = x[3 * i + 2] - xl2;
+          const double lim = rad[i] + rl + range;
+          if (d0 * d0 + d1 * d1 + d2 * d2 > lim * lim) {
+            if constexpr (kHistory)
+              if (lh[i].live) release(lh[i], nullptr, static_cast<int>(i), static_cast<int>(L));
             continue;
           }
-          narrow_until = i + 8;
-          ++stats_.lane_handbacks;
+          if (skip(i)) continue;
+          cn[m++] = static_cast<int>(i);
         }
-        if (lanes_ >= 4 && i >= scalar_until && i + 4 <= np) {
-          if (carrier_lanes<F>(i, cv, memo, lc, om, std::integral_constant<int, 4>{})) {
-            i += 3;
-            continue;
+        // sixteen at a time from `wide_from`, eight from `eight_from`, four from `scalar_until`
+        std::size_t scalar_until = 0, eight_from = 0, wide_from = 0;
+        for (std::size_t q = 0; q < m; ++q) {
+          if (lanes_ >= 16 && q >= wide_from && q >= eight_from && q + 16 <= m) {
+            if (carrier_lanes<F>(cn + q, cv, memo, lc, om, std::integral_constant<int, 16>{})) {
+              q += 15;
+              continue;
+            }
+            wide_from = q + 16;
+            ++stats_.lane_handbacks;
           }
-          scalar_until = i + 4;
-          ++stats_.lane_handbacks;
+          if (lanes_ >= 8 && q >= eight_from && q + 8 <= m) {
+            if (carrier_lanes<F>(cn + q, cv, memo, lc, om, std::integral_constant<int, 8>{})) {
+              q += 7;
+              continue;
+            }
+            eight_from = q + 8;
+            ++stats_.lane_handbacks;
+          }
+          if (q >= scalar_until && q + 4 <= m) {
+            if (carrier_lanes<F>(cn + q, cv, memo, lc, om, std::integral_constant<int, 4>{})) {
+              q += 3;
+              continue;
+            }
+            scalar_until = q + 4;
+            ++stats_.lane_handbacks;
+          }
+          const auto i = static_cast<std::size_t>(cn[q]);
+          const double d0 = x[3 * i] - xl0, d1 = x[3 * i + 1] - xl1, d2 = x[3 * i + 2] - xl2;
+          contact(i, d0, d1, d2, d0 * d0 + d1 * d1 + d2 * d2);
         }
+        continue;
       }
 #endif
+    for (std::size_t i = 0; i < np; ++i) {
       const double d0 = x[3 * i] - xl0, d1 = x[3 * i + 1] - xl1, d2 = x[3 * i + 2] - xl2;
       const double sum_r = rad[i] + rl;
       const double lim = sum_r + range;
@@ -306,17 +364,8 @@ void System::compute_forces() {
           if (lh[i].live) release(lh[i], kL ? llog + i : nullptr, static_cast<int>(i), static_cast<int>(L));
         continue;
       }
-      if (i == L) continue;
-      if (fixed_l && P.fixed[i]) continue;
-      if (cv.large_before(i)) continue;  // a pair of two large bodies is visited once
-      if (embedded_[i]) continue;        // pressed into the wall: the large body passes over it
-      const double dist = root(dd);
-      const double inv = 1.0 / dist;
-      const double n[3] = {d0 * inv, d1 * inv, d2 * inv};
-      interact<F, false>(static_cast<int>(i), static_cast<int>(L), n, dist - sum_r, rl, vl, wl, P.inv_mass[L],
-                         P.inv_inertia[L], P.material[L], lh[i], kL ? llog + i : nullptr, memo, lc, om);
-      if (pinch && backed_[i] && !P.fixed[i] && sum_r - dist > options.pinch_overlap * rad[i])
-        to_embed_.push_back(static_cast<int>(i));
+      if (skip(i)) continue;
+      contact(i, d0, d1, d2, dd);
     }
   }
   // walls (a plane is evaluated inline; other surfaces through WallSurface::nearest)

@@ -6,7 +6,7 @@
 // jkr.hpp, damping.hpp, mindlin.hpp (mindlin_xyz), rolling.hpp (rolling_xyz), vdw.hpp (vdw_sphere_sphere). It
 // reads and writes no memory: the callers load the contacts and store the results in the scalar order.
 #pragma once
-#include "stages/dem/lane_ops8.hpp"
+#include "stages/dem/lane_ops16.hpp"
 #if DPIFLOW_LANES
 #include <cmath>
 #include <numbers>
@@ -28,4 +28,10 @@ namespace dpiflow::dem::lanes::w8 {
 #include "stages/dem/lane_kernel.inc"
 #undef DPIFLOW_LANE_FN
 }  // namespace dpiflow::dem::lanes::w8
+
+namespace dpiflow::dem::lanes::w16 {
+#define DPIFLOW_LANE_FN DPIFLOW_AVX512
+#include "stages/dem/lane_kernel.inc"
+#undef DPIFLOW_LANE_FN
+}  // namespace dpiflow::dem::lanes::w16
 #endif

@@ -165,6 +165,19 @@ DPIFLOW_AVX2 __m128i load_index(const int* i) {
 DPIFLOW_AVX2 __m128i times3(__m128i i) {
   return _mm_add_epi32(_mm_add_epi32(i, i), i);
 }
+// p[idx[k]] of four 32-bit indices; the lanes where a and b are equal, as bits; v in every lane
+DPIFLOW_AVX2 __m128i gather_int(const int* p, __m128i idx) {
+  return _mm_mask_i32gather_epi32(_mm_setzero_si128(), p, idx, _mm_set1_epi32(-1), 4);
+}
+DPIFLOW_AVX2 int eq_int(__m128i a, __m128i b) {
+  return _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(a, b)));
+}
+DPIFLOW_AVX2 void store_index(int* p, __m128i i) {
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(p), i);
+}
+DPIFLOW_AVX2 __m128i set1_int(int v) {
+  return _mm_set1_epi32(v);
+}
 // whether any of the four bytes at p is set (flags of four consecutive particles)
 DPIFLOW_AVX2 bool any_set(const std::uint8_t* p) {
   std::uint32_t b;

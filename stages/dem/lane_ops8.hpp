@@ -141,6 +141,18 @@ DPIFLOW_AVX512 __m256i load_index(const int* i) {
 DPIFLOW_AVX512 __m256i times3(__m256i i) {
   return _mm256_add_epi32(_mm256_add_epi32(i, i), i);
 }
+DPIFLOW_AVX512 __m256i gather_int(const int* p, __m256i idx) {
+  return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), p, idx, _mm256_set1_epi32(-1), 4);
+}
+DPIFLOW_AVX512 int eq_int(__m256i a, __m256i b) {
+  return _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(a, b)));
+}
+DPIFLOW_AVX512 void store_index(int* p, __m256i i) {
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), i);
+}
+DPIFLOW_AVX512 __m256i set1_int(int v) {
+  return _mm256_set1_epi32(v);
+}
 DPIFLOW_AVX512 bool any_set(const std::uint8_t* p) {
   std::uint64_t b;
   std::memcpy(&b, p, 8);

@@ -47,21 +47,22 @@ const std::array<ForceFn, kFlagCombos>& force_table() {
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
-// The force loop's lane width: the widest of 8 (AVX-512 F, DQ and VL) and 4 (AVX2) that the CPU has and
-// neither the option nor the environment's DPIFLOW_LANES caps below; 0 = the scalar loops.
-int lane_width(int option, const char* env) {
+// The force loop's lane width: the widest of 16 and 8 (AVX-512 F, DQ, VL and BMI2) and 4 (AVX2) that the
+// CPU has and neither the option nor the environment's DPIFLOW_LANES caps below; 0 = the scalar loops.
+int widest_lanes(int option, const char* env) {
   int cap = option;
   if (env && *env) {
     const std::string e(env);
-    if (e == "0" || e == "4" || e == "8")
+    if (e == "0" || e == "4" || e == "8" || e == "16")
       cap = std::min(cap, std::stoi(e));
-    else if (e != "1")  // 1: on, the widest (as before there were two widths)
+    else if (e != "1")  // 1: on, the widest (as before there were several widths)
       throw std::invalid_argument(
-          "DPIFLOW_LANES must be 0, 4 or 8 (the widest lanes to use; 1 = the widest), got '" + e + "'");
+          "DPIFLOW_LANES must be 0, 4, 8 or 16 (the widest lanes to use; 1 = the widest), got '" + e + "'");
   }
-  if (cap >= 8 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("bmi2"))
-    return 8;
+  const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("bmi2");
+  if (cap >= 16 && avx512) return 16;
+  if (cap >= 8 && avx512) return 8;
   if (cap >= 4 && __builtin_cpu_supports("avx2")) return 4;
   return 0;
 }
@@ -174,13 +175,13 @@ void System::init(double dt) {
   const double skin = options.skin > 0 ? options.skin : 2.0 * rmin;
 #if defined(__x86_64__) && defined(__GNUC__)
   // DPIFLOW_LANES=0, 4 or 8 in the environment caps the width for a whole run (benchmarks compare the paths)
-  lanes_ = lane_width(options.lanes, std::getenv("DPIFLOW_LANES"));
-  for (auto& b : body_) b->use_lanes(lanes_);
+  lanes_ = widest_lanes(options.lanes, std::getenv("DPIFLOW_LANES"));
+  for (auto& b : body_) b->use_lanes(std::min(lanes_, 8));
 #else
   lanes_ = 0;
 #endif
   list_.configure(range_, skin);
-  list_.set_wide(lanes_ == 8);
+  list_.set_wide(lanes_ >= 8);
   list_.pi.clear();
   list_.pj.clear();
   list_.hist.clear();
@@ -257,7 +258,7 @@ void System::step() {
   const double* ii = P.inv_inertia.data();
   std::size_t start = 0;  // the particles before it went through the lanes (integrator_lanes.hpp)
 #if DPIFLOW_LANES
-  if (lanes_ == 8) {
+  if (lanes_ >= 8) {
     start = n - n % 8;
     lanes::w8::kick_drift_lanes(P, start, hdt, dt);
   } else if (lanes_ >= 4) {
@@ -292,7 +293,7 @@ void System::step() {
   auto kick = [&](auto track) {
     double v2 = 0;
 #if DPIFLOW_LANES
-    if (lanes_ == 8)
+    if (lanes_ >= 8)
       v2 = lanes::w8::kick_lanes(P, start, hdt, decltype(track)::value);
     else if (lanes_ >= 4)
       v2 = lanes::w4::kick_lanes(P, start, hdt, decltype(track)::value);

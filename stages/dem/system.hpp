@@ -62,12 +62,13 @@ struct SystemOptions {
   double energy_tolerance = 0.01;  // guard: allowed energy growth / energy scale, conservative scenes only
   BodyForceOptions body;           // gravity vector, flow, drag model
   AdaptiveStep adaptive;           // off by default: the step given to init() throughout
-  // The widest lanes to use: the force loop, the integrator, the drag and gravity eight contacts or
-  // particles at a time where the CPU has AVX-512 (F, DQ, VL, BMI2), else four where it has AVX2
-  // (force_lanes.hpp, integrator_lanes.hpp): the same results to the last bit as the scalar loops. 8 = the
-  // widest the CPU has, 4 = AVX2 at most, 0 = the scalar loops only (tests compare them; the environment
-  // variable DPIFLOW_LANES=0, 4 or 8 caps a run the same way, 1 = the widest).
-  int lanes = 8;
+  // The widest lanes to use where the CPU has AVX-512 (F, DQ, VL, BMI2), else AVX2: the force loop takes
+  // sixteen contacts at a time (two AVX-512 registers side by side, lane_ops16.hpp), eight or four, the
+  // integrator, the drag and gravity eight particles or four (force_lanes.hpp, integrator_lanes.hpp): the
+  // same results to the last bit as the scalar loops. 16 = the widest the CPU has, 8 = one AVX-512 register
+  // at most, 4 = AVX2 at most, 0 = the scalar loops only (tests compare them; the environment variable
+  // DPIFLOW_LANES=0, 4, 8 or 16 caps a run the same way, 1 = the widest).
+  int lanes = 16;
 };
 
 struct RunStats {
@@ -75,8 +76,9 @@ struct RunStats {
   long rebuilds = 0;
   double particle_steps = 0;
   double dt_min = 0, dt_max = 0;  // the smallest and largest step taken (the fixed step when not adaptive)
-  long lane_batches = 0;          // batches of four or eight contacts the lanes took (force_lanes.hpp)
-  long wide_lane_batches = 0;     // those of eight
+  long lane_batches = 0;          // batches of 4, 8 or 16 contacts the lanes took (force_lanes.hpp)
+  long wide_lane_batches = 0;     // those of eight or sixteen (AVX-512)
+  long paired_lane_batches = 0;   // those of sixteen (two registers side by side, lane_ops16.hpp)
   long lane_handbacks = 0;        // batches they handed back to the scalar loop
 };
 
@@ -140,6 +142,9 @@ class System {
   bool embedded(std::size_t i) const { return i < embedded_.size() && embedded_[i] != 0; }
   int embedded_count() const { return n_embedded_; }
   double interaction_range() const { return range_; }
+  // The force loop's lane width init() took: 16, 8, 4 or 0 (SystemOptions::lanes, DPIFLOW_LANES and what
+  // the CPU has).
+  int lane_width() const { return lanes_; }
 
   // the force loop (force_loop.hpp); public so the dispatch table can take its address
   template <unsigned F>
@@ -155,13 +160,13 @@ class System {
                 double inv_mj, double inv_ij, int mat_j, ContactHistory& h, ContactLogState* lg,
                 PairMemo& memo, const LoopConstants& lc, OverlapMax& om);
 #if defined(__x86_64__) && defined(__GNUC__)
-  // the force loop's lanes (force_lanes.hpp): four (AVX2) or eight (AVX-512) contacts at a time
+  // the force loop's lanes (force_lanes.hpp): four (AVX2), eight or sixteen (AVX-512) contacts at a time
   template <unsigned F>
-  [[gnu::target("avx2")]] bool carrier_lanes(std::size_t i0, const CarrierView& cv, PairMemo& memo,
+  [[gnu::target("avx2")]] bool carrier_lanes(const int* idx, const CarrierView& cv, PairMemo& memo,
                                              const LoopConstants& lc, OverlapMax& om,
                                              std::integral_constant<int, 4>);
   template <unsigned F>
-  [[gnu::target("avx512f,avx512dq")]] bool carrier_lanes(std::size_t i0, const CarrierView& cv,
+  [[gnu::target("avx512f,avx512dq")]] bool carrier_lanes(const int* idx, const CarrierView& cv,
                                                          PairMemo& memo, const LoopConstants& lc,
                                                          OverlapMax& om, std::integral_constant<int, 8>);
   template <unsigned F>
@@ -172,6 +177,14 @@ class System {
   [[gnu::target("avx512f,avx512dq")]] int pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
                                                      OverlapMax& om, bool any_embedded, int& scalar_next,
                                                      std::integral_constant<int, 8>);
+  template <unsigned F>
+  [[gnu::target("avx512f,avx512dq")]] bool carrier_lanes(const int* idx, const CarrierView& cv,
+                                                         PairMemo& memo, const LoopConstants& lc,
+                                                         OverlapMax& om, std::integral_constant<int, 16>);
+  template <unsigned F>
+  [[gnu::target("avx512f,avx512dq")]] int pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
+                                                     OverlapMax& om, bool any_embedded, int& scalar_next,
+                                                     std::integral_constant<int, 16>);
 #endif
 
   std::vector<WallEntry> walls_;
@@ -191,7 +204,7 @@ class System {
   std::vector<int> to_embed_;
   int n_embedded_ = 0;
   bool pinch_on_ = false;
-  int lanes_ = 0;  // the force loop's lane width: 8, 4 or 0 (options.lanes and what the CPU has)
+  int lanes_ = 0;  // the force loop's lane width: 16, 8, 4 or 0 (options.lanes and what the CPU has)
   void (System::*force_fn_)() = nullptr;
   double time_ = 0, dt_ = 0, range_ = 0, global_damping_ = 0;
   double approach_ = 0;  // adaptive step: the force loop's largest approach speed, m/s

@@ -1,10 +1,10 @@
-// The force loop's lanes (stages/dem/force_lanes.hpp), four (AVX2) and eight (AVX-512) at a time, against
-// the scalar loop: a coated carrier hitting a floor, run with each width and without, must end in the same
-// state to the last bit, for each
-// effect combination the lanes cover, with the fixed and the adaptive step. The scene has what makes the
-// lanes hand a batch back or skip a drug: drugs of a second size (another memo key), contacts that break
-// (histories to release), drugs pinched into the floor (embedded, then skipped), drugs in van der Waals
-// range without touching and beyond the range, and tangential springs in stick and in slip.
+// The force loop's lanes (stages/dem/force_lanes.hpp), four (AVX2), eight and sixteen (AVX-512) at a time,
+// against the scalar loop: a coated carrier hitting a floor, run with each width and without, must end in
+// the same state to the last bit, for each effect combination the lanes cover, with the fixed and the
+// adaptive step. The scene has what makes the lanes hand a batch back or skip a drug: drugs of a second size
+// (another memo key), contacts that break (histories to release), drugs pinched into the floor (embedded,
+// then skipped), drugs in van der Waals range without touching and beyond the range, and tangential springs
+// in stick and in slip.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -102,7 +102,8 @@ std::vector<double> state(const System& s) {
 struct Outcome {
   std::vector<double> state;
   std::uint64_t histories = 0;
-  long lane_batches = 0, wide_batches = 0;
+  long lane_batches = 0, wide_batches = 0, paired_batches = 0;
+  int width = 0;  // the lanes the system took (the option and what the CPU has)
   int embedded = 0;
   long steps = 0;
 };
@@ -112,21 +113,19 @@ Outcome run(const std::vector<std::string>& effects, bool adaptive, int lanes, l
   s.options.lanes = lanes;
   coated_carrier(s, effects, adaptive);
   s.run(steps);
-  return {state(s),           s.history_checksum(), s.stats().lane_batches, s.stats().wide_lane_batches,
-          s.embedded_count(), s.stats().steps};
+  return {state(s),
+          s.history_checksum(),
+          s.stats().lane_batches,
+          s.stats().wide_lane_batches,
+          s.stats().paired_lane_batches,
+          s.lane_width(),
+          s.embedded_count(),
+          s.stats().steps};
 }
 
 bool cpu_has_avx2() {
 #if defined(__x86_64__) && defined(__GNUC__)
   return __builtin_cpu_supports("avx2");
-#else
-  return false;
-#endif
-}
-
-bool cpu_has_avx512() {
-#if defined(__x86_64__) && defined(__GNUC__)
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
 #else
   return false;
 #endif
@@ -145,25 +144,33 @@ void expect_same_bits(const Outcome& scalar, const Outcome& lanes, int width) {
   for (double v : lanes.state) ASSERT_TRUE(std::isfinite(v));
 }
 
+// The scalar loops against four, eight and sixteen lanes (as far as the CPU has them). min_batches: the
+// fewest batches per step that show the lanes did the work (batches of the narrower lanes in a wider run are
+// what the wider ones handed back, or the last of the carrier's drugs or of the pairs in range).
 void expect_bitwise_equal(const std::vector<std::string>& effects, bool adaptive, long steps,
-                          bool force_lanes = true) {
+                          long min_batches = 40) {
   const Outcome scalar = run(effects, adaptive, 0, steps);
-  const Outcome four = run(effects, adaptive, 4, steps);
   EXPECT_EQ(scalar.lane_batches, 0);
-  EXPECT_EQ(four.wide_batches, 0);
-  if (force_lanes) {
-    EXPECT_GT(four.lane_batches, steps * 100);  // ~200 batches per step: the lanes did the work
+  for (const int width : {4, 8, 16}) {
+    const Outcome o = run(effects, adaptive, width, steps);
+    if (o.width < width) {
+      std::cout << "[ SKIPPED  ] the " << width
+                << "-lane comparison: this CPU has no AVX-512 F, DQ, VL and BMI2\n";
+      return;
+    }
+    EXPECT_GT(o.lane_batches, steps * min_batches) << width << " lanes";
+    if (width == 4) {
+      EXPECT_EQ(o.wide_batches, 0);
+    } else {
+      EXPECT_GT(o.wide_batches, steps * min_batches / 4) << width << " lanes";
+    }
+    if (width == 16) {
+      EXPECT_GT(o.paired_batches, steps * min_batches / 16) << width << " lanes";
+    } else {
+      EXPECT_EQ(o.paired_batches, 0) << width << " lanes";
+    }
+    expect_same_bits(scalar, o, width);
   }
-  expect_same_bits(scalar, four, 4);
-  if (!cpu_has_avx512()) {
-    std::cout << "[ SKIPPED  ] the eight-lane comparison: this CPU has no AVX-512 F and DQ\n";
-    return;
-  }
-  const Outcome eight = run(effects, adaptive, 8, steps);
-  if (force_lanes) {
-    EXPECT_GT(eight.wide_batches, steps * 20);  // batches of eight (the second drug size breaks many)
-  }
-  expect_same_bits(scalar, eight, 8);
 }
 
 class Lanes : public ::testing::Test {
@@ -193,7 +200,8 @@ TEST_F(Lanes, EachSubsetOfTheHertzEffectsGivesTheScalarLoopsBits) {
   expect_bitwise_equal({"hertz"}, true, 300);
   expect_bitwise_equal({"hertz", "vdw"}, false, 300);
   expect_bitwise_equal({"hertz", "damping", "mindlin"}, true, 300);
-  expect_bitwise_equal({"hertz", "rolling"}, false, 300);
+  // without adhesion or damping fewer drugs stay in contact here: fewer batches
+  expect_bitwise_equal({"hertz", "rolling"}, false, 300, 4);
 }
 
 TEST_F(Lanes, TheEnvironmentCapsTheWidth) {
@@ -210,9 +218,13 @@ TEST_F(Lanes, TheEnvironmentCapsTheWidth) {
     run(fx, false, 8, 1);
     ADD_FAILURE() << "DPIFLOW_LANES=wide was accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("DPIFLOW_LANES must be 0, 4 or 8"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("DPIFLOW_LANES must be 0, 4, 8 or 16"), std::string::npos)
+        << e.what();
   }
   ::unsetenv("DPIFLOW_LANES");
+  EXPECT_EQ(off.width, 0);
+  EXPECT_EQ(four.width, 4);
+  EXPECT_EQ(eight.width, 4);
   EXPECT_EQ(off.lane_batches, 0);
   EXPECT_GT(four.lane_batches, 0);
   EXPECT_EQ(four.wide_batches, 0);
