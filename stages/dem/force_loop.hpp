@@ -308,17 +308,30 @@ void System::compute_forces() {
       if (lanes_ >= 4) {
         near_.resize(np);
         int* cn = near_.data();
-        std::size_t m = 0;
-        for (std::size_t i = 0; i < np; ++i) {
+        std::uint8_t* was = large_near_[l].data();
+        std::size_t m = 0, i0 = 0;
+        if (lanes_ >= 8 && !fixed_l &&
+            cv.n_before == 0) {  // eight at a time (range_lanes.hpp), the rest below
+          i0 = np - np % 8;
+          gone_.resize(i0);
+          std::size_t ng = 0;
+          m = lanes::w8::carrier_range_pass(x, rad, embedded_.data(), i0, cv.x, rl, range, L, cn, was,
+                                            gone_.data(), &ng);
+          if constexpr (kHistory)
+            for (std::size_t g = 0; g < ng; ++g) {
+              const auto i = static_cast<std::size_t>(gone_[g]);
+              if (lh[i].live) release(lh[i], nullptr, static_cast<int>(i), static_cast<int>(L));
+            }
+        }
+        for (std::size_t i = i0; i < np; ++i) {
           const double d0 = x[3 * i] - xl0, d1 = x[3 * i + 1] - xl1, d2 = x[3 * i + 2] - xl2;
           const double lim = rad[i] + rl + range;
-          if (d0 * d0 + d1 * d1 + d2 * d2 > lim * lim) {
-            if constexpr (kHistory)
-              if (lh[i].live) release(lh[i], nullptr, static_cast<int>(i), static_cast<int>(L));
-            continue;
-          }
-          if (skip(i)) continue;
-          cn[m++] = static_cast<int>(i);
+          const bool in = !(d0 * d0 + d1 * d1 + d2 * d2 > lim * lim);
+          if constexpr (kHistory)
+            if (!in && was[i] && lh[i].live)
+              release(lh[i], nullptr, static_cast<int>(i), static_cast<int>(L));
+          was[i] = in ? 1 : 0;
+          if (in && !skip(i)) cn[m++] = static_cast<int>(i);
         }
         // sixteen at a time from `wide_from`, eight from `eight_from`, four from `scalar_until`
         std::size_t scalar_until = 0, eight_from = 0, wide_from = 0;

@@ -43,6 +43,13 @@ DPIFLOW_AVX512 V div(V a, V b) {
 DPIFLOW_AVX512 V sqrt(V a) {
   return _mm512_mask_sqrt_pd(a, static_cast<__mmask8>(0xFF), a);
 }
+// max and min as VMAXPD and VMINPD: where either is NaN, b
+DPIFLOW_AVX512 V maximum(V a, V b) {
+  return _mm512_mask_max_pd(a, static_cast<__mmask8>(0xFF), a, b);
+}
+DPIFLOW_AVX512 V minimum(V a, V b) {
+  return _mm512_mask_min_pd(a, static_cast<__mmask8>(0xFF), a, b);
+}
 DPIFLOW_AVX512 V neg(V a) {
   return _mm512_xor_pd(a, _mm512_set1_pd(-0.0));
 }  // exact -a

@@ -8,6 +8,8 @@
 #include <immintrin.h>
 #endif
 
+#include "stages/dem/lane_ops8.hpp"
+
 namespace dpiflow::dem {
 namespace {
 
@@ -75,6 +77,55 @@ std::size_t scan_candidates(const NeighborList::Candidates& c, double x0, double
 
 }  // namespace
 
+#if DPIFLOW_LANES
+namespace {
+// needs_rebuild's pass over members k = 0 .. n8 - 1 (n8 a multiple of eight), eight at a time: adds the
+// displacements d_k to sum (lane by lane, then the lanes in order) and returns the two largest |d_k - m|^2
+// in max1 >= max2 (the same values as the scalar pass; the sum's bits may differ, which moves only the
+// reference point m of the next check).
+[[gnu::target("avx512f,avx512dq,avx512vl,bmi2")]] void displacements_wide(const double* x, const int* mem,
+                                                                          const double* xr, std::size_t n8,
+                                                                          const double* m, double* sum,
+                                                                          double& max1, double& max2) {
+  using namespace lanes::w8;
+  V s0 = zero(), s1 = zero(), s2 = zero(), top1 = zero(), top2 = zero();
+  const V m0 = set1(m[0]), m1 = set1(m[1]), m2 = set1(m[2]);
+  const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (std::size_t k = 0; k < n8; k += 8) {
+    V x0, x1, x2, r0, r1, r2;
+    const __m256i idx = load_index(mem + k);
+    if (eq_int(idx, _mm256_add_epi32(set1_int(mem[k]), step)) == 0xFF)  // consecutive particles
+      load3(x + 3 * static_cast<std::size_t>(mem[k]), x0, x1, x2);
+    else
+      gather3(x, times3(idx), x0, x1, x2);
+    load3(xr + 3 * k, r0, r1, r2);
+    const V d0 = sub(x0, r0), d1 = sub(x1, r1), d2 = sub(x2, r2);
+    s0 = add(s0, d0);
+    s1 = add(s1, d1);
+    s2 = add(s2, d2);
+    const V e0 = sub(d0, m0), e1 = sub(d1, m1), e2 = sub(d2, m2);
+    const V e = dot(e0, e1, e2, e0, e1, e2);
+    // each lane's two largest (a NaN is skipped, as the scalar pass's comparisons skip it)
+    top2 = maximum(minimum(e, top1), top2);
+    top1 = maximum(e, top1);
+  }
+  alignas(64) double t[3][8];
+  spill3(t, s0, s1, s2);
+  for (int c = 0; c < 3; ++c)
+    for (int l = 0; l < 8; ++l) sum[c] += t[c][l];
+  spill3(t, top1, top2, zero());
+  for (int r = 0; r < 2; ++r)
+    for (int l = 0; l < 8; ++l) {
+      const double e = t[r][l];
+      if (e > max2) {
+        max2 = e > max1 ? max1 : e;
+        max1 = e > max1 ? e : max1;
+      }
+    }
+}
+}  // namespace
+#endif
+
 bool NeighborList::needs_rebuild(const Particles& p) {
   const std::size_t n = members_.size();
   if (n == 0) return false;
@@ -87,7 +138,19 @@ bool NeighborList::needs_rebuild(const Particles& p) {
   const double* xr = x_ref_.data()->data();
   const double* x = p.x.data()->data();
   const int* mem = members_.data();
-  for (std::size_t k = 0; k < n; ++k) {
+  std::size_t k0 = 0;
+#if DPIFLOW_LANES
+  if (wide_) {
+    k0 = n - n % 8;
+    const double m[3] = {m0, m1, m2};
+    double sum[3] = {0, 0, 0};
+    displacements_wide(x, mem, xr, k0, m, sum, max1, max2);
+    s0 = sum[0];
+    s1 = sum[1];
+    s2 = sum[2];
+  }
+#endif
+  for (std::size_t k = k0; k < n; ++k) {
     const std::size_t i = 3 * static_cast<std::size_t>(mem[k]);
     const double d0 = x[i] - xr[3 * k], d1 = x[i + 1] - xr[3 * k + 1], d2 = x[i + 2] - xr[3 * k + 2];
     s0 += d0;

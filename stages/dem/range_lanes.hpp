@@ -1,6 +1,6 @@
-// The force loop's range pass eight listed pairs at a time (AVX-512): which pairs of the Verlet list are
-// within their interaction range this step. Included by force_loop.hpp only; taken where the force loop's
-// lanes are eight wide (System::init, `lanes_`).
+// The force loop's range passes eight at a time (AVX-512): which pairs of the Verlet list, and which
+// particles around each large body, are within their interaction range this step. Included by force_loop.hpp
+// only; taken where the force loop's lanes are eight wide (System::init, `lanes_`).
 #pragma once
 #include "stages/dem/lane_ops8.hpp"
 #if DPIFLOW_LANES
@@ -51,6 +51,43 @@ namespace dpiflow::dem::lanes::w8 {
     w = _pdep_u64(in, 0x0101010101010101ull);
     std::memcpy(was_near + k, &w, 8);
     k8 = _mm256_add_epi32(k8, step);
+  }
+  *n_gone = ng;
+  return nn;
+}
+
+// The carrier loop's range pass eight particles at a time: particles i = 0 .. n8 - 1 (n8 a multiple of
+// eight) within range of the large body (centre c, radius rl, index self), as the scalar pass tests it
+// (!(dd > lim lim), dd = (d0 d0 + d1 d1) + d2 d2, lim = (r_i + rl) + range: the same bits), appended to near
+// in order unless skip[i] (embedded) or i = self. was_near[i] (1 = in range at the last pass) is updated;
+// those that were in range and are not now go to gone, for the caller to release their histories if live.
+// Returns the number listed; *n_gone is set.
+[[gnu::target("avx512f,avx512dq,avx512vl,bmi2")]] inline std::size_t carrier_range_pass(
+    const double* x, const double* rad, const std::uint8_t* skip, std::size_t n8, const double* c, double rl,
+    double range, std::size_t self, int* near, std::uint8_t* was_near, int* gone, std::size_t* n_gone) {
+  std::size_t nn = 0, ng = 0;
+  const __m256i step = _mm256_set1_epi32(8);
+  __m256i i8 = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const V c0 = set1(c[0]), c1 = set1(c[1]), c2 = set1(c[2]), vrl = set1(rl), vrange = set1(range);
+  for (std::size_t i = 0; i < n8; i += 8) {
+    V x0, x1, x2;
+    load3(x + 3 * i, x0, x1, x2);
+    const V d0 = sub(x0, c0), d1 = sub(x1, c1), d2 = sub(x2, c2);
+    const V lim = add(add(load(rad + i), vrl), vrange);
+    const M in = ngt(dot(d0, d1, d2, d0, d1, d2), mul(lim, lim));
+    std::uint64_t w;
+    std::memcpy(&w, skip + i, 8);
+    unsigned keep = static_cast<unsigned>(in) & ~static_cast<unsigned>(_pext_u64(w, 0x0101010101010101ull));
+    if (self - i < 8) keep &= ~(1u << (self - i));
+    _mm256_mask_compressstoreu_epi32(near + nn, static_cast<__mmask8>(keep), i8);
+    nn += static_cast<std::size_t>(__builtin_popcount(keep & 0xFFu));
+    std::memcpy(&w, was_near + i, 8);
+    const auto was = static_cast<unsigned>(_pext_u64(w, 0x0101010101010101ull));
+    for (unsigned left = was & ~static_cast<unsigned>(in) & 0xFFu; left; left &= left - 1)
+      gone[ng++] = static_cast<int>(i) + __builtin_ctz(left);
+    w = _pdep_u64(in, 0x0101010101010101ull);
+    std::memcpy(was_near + i, &w, 8);
+    i8 = _mm256_add_epi32(i8, step);
   }
   *n_gone = ng;
   return nn;

@@ -189,6 +189,7 @@ void System::init(double dt) {
   list_.set_log(log_contacts_);
   list_.build(particles, small_);
   large_hist_.assign(large_.size(), std::vector<ContactHistory>(n));
+  large_near_.assign(large_.size(), std::vector<std::uint8_t>(n, 1));  // 1: check every history at first
   wall_hist_.assign(walls_.size(), std::vector<ContactHistory>(n));
   const std::size_t nlog = log_contacts_ ? n : 0;
   large_log_.assign(large_.size(), std::vector<ContactLogState>(nlog));
