@@ -109,6 +109,9 @@ DPIFLOW_LANE_TARGET bool System::carrier_lanes(const int* idx, const CarrierView
   const bool by_rows = static_cast<std::size_t>(last) + 1 < P.size();
   LaneContact c;
   c.use = all_ones();
+  c.inv_m = set1(memo.inv_m);
+  c.damping = set1(memo.damping);
+  c.mindlin = set1(memo.mindlin);
   V x0, x1, x2;
   fetch3(by_rows, P.x[0].data(), idx, vi3, x0, x1, x2);
   const V d0 = sub(x0, set1(cv.x[0])), d1 = sub(x1, set1(cv.x[1])), d2 = sub(x2, set1(cv.x[2]));
@@ -195,8 +198,9 @@ DPIFLOW_LANE_TARGET bool System::carrier_lanes(const int* idx, const CarrierView
 // nothing: then the scalar loop takes the next `scalar_next` of them (1 when the first pair is of a kind
 // alone, W when the batch has a history to release or JKR without adhesion).
 template <unsigned F>
-DPIFLOW_LANE_TARGET int System::pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
-                                           OverlapMax& om, bool any_embedded, int& scalar_next,
+DPIFLOW_LANE_TARGET int System::pair_lanes(const int* near, PairMemo& memo, PairMemo& memo_b,
+                                           const LoopConstants& lc, OverlapMax& om, bool any_embedded,
+                                           int& scalar_next,
                                            std::integral_constant<int, lanes::DPIFLOW_LANE_NS::W>) {
   using namespace lanes::DPIFLOW_LANE_NS;
   static_assert((F & (kHertz | kJkr)) != 0 && (F & kLog) == 0, "the lanes cover Hertz and JKR, no log");
@@ -211,8 +215,10 @@ DPIFLOW_LANE_TARGET int System::pair_lanes(const int* near, PairMemo& memo, cons
   const auto vi = gather_int(pi, vk), vj = gather_int(pj, vk);
   store_index(ii, vi);
   store_index(jj, vj);
-  // the memo's key: the first pair's, then up to the first pair of another (the scalar loop's memo.holds:
-  // the same material pair, both radii, 1/m_i + 1/m_j and m_i)
+  // the memo's key (the scalar loop's memo.holds: the same material pair, both radii, 1/m_i + 1/m_j and
+  // m_i): the first pair's, then up to the first pair of another, where pairs of the same materials and
+  // radii may have one other mass key (a drug against one embedded in the wall: inv_mass 0), whose
+  // constants memo_b caches
   const auto i0 = static_cast<std::size_t>(ii[0]), j0 = static_cast<std::size_t>(jj[0]);
   const PairParams* p = &materials.pair(P.material[i0], P.material[j0]);
   const double ri0 = P.radius[i0], rj0 = P.radius[j0], inv_m0 = P.inv_mass[i0] + P.inv_mass[j0],
@@ -220,12 +226,24 @@ DPIFLOW_LANE_TARGET int System::pair_lanes(const int* near, PairMemo& memo, cons
   if (!memo.holds(p, ri0, rj0, inv_m0, mi0)) refresh_memo<F, false>(memo, p, ri0, rj0, inv_m0, mi0, lc.h_min);
   const M same_size =
       both(eq(gather(P.radius.data(), vi), set1(ri0)), eq(gather(P.radius.data(), vj), set1(rj0)));
-  const M same_mass =
-      both(eq(add(gather(P.inv_mass.data(), vi), gather(P.inv_mass.data(), vj)), set1(inv_m0)),
-           eq(gather(P.mass.data(), vi), set1(mi0)));
+  const V inv_m = add(gather(P.inv_mass.data(), vi), gather(P.inv_mass.data(), vj));
+  const V mi = gather(P.mass.data(), vi);
   const int same_material = eq_int(gather_int(P.material.data(), vi), set1_int(P.material[i0])) &
                             eq_int(gather_int(P.material.data(), vj), set1_int(P.material[j0]));
-  const int same = (bits(both(same_size, same_mass)) & same_material) | 1;  // the first: the memo's own
+  const int kind = (bits(same_size) & same_material) | 1;  // the first: the memo's own
+  const int key_a = (bits(both(eq(inv_m, set1(inv_m0)), eq(mi, set1(mi0)))) & kind) | 1;
+  int key_b = 0;
+  if (key_a != kAll) {
+    const int l = __builtin_ctz(static_cast<unsigned>(~key_a));  // the first pair not of the memo's key
+    if (l < W && (kind & (1 << l))) {
+      const auto il = static_cast<std::size_t>(ii[l]), jl = static_cast<std::size_t>(jj[l]);
+      const double inv_mb = P.inv_mass[il] + P.inv_mass[jl], mib = P.mass[il];
+      if (!memo_b.holds(p, ri0, rj0, inv_mb, mib))
+        refresh_memo<F, false>(memo_b, p, ri0, rj0, inv_mb, mib, lc.h_min);
+      key_b = bits(both(eq(inv_m, set1(inv_mb)), eq(mi, set1(mib)))) & kind;
+    }
+  }
+  const int same = key_a | key_b;
   const int taken = same == kAll ? W : __builtin_ctz(static_cast<unsigned>(~same));
   scalar_next = W;
   if (taken == 1) scalar_next = 1;
@@ -237,6 +255,12 @@ DPIFLOW_LANE_TARGET int System::pair_lanes(const int* near, PairMemo& memo, cons
   const double* x = P.x[0].data();
   LaneContact c;
   c.use = mask(act);
+  {
+    const M b = mask(key_b);
+    c.inv_m = pick(b, set1(memo_b.inv_m), set1(memo.inv_m));
+    c.damping = pick(b, set1(memo_b.damping), set1(memo.damping));
+    c.mindlin = pick(b, set1(memo_b.mindlin), set1(memo.mindlin));
+  }
   V xi0, xi1, xi2, xj0, xj1, xj2;
   // the particles' 3-vectors: four doubles at each (the fourth is the next particle's, unused), unless
   // one of them is the last particle, whose fourth would lie past the array: then gathered

@@ -203,6 +203,7 @@ void System::compute_forces() {
 #if DPIFLOW_LANES
     // the lanes' turns: sixteen at a time from `wide_from`, eight from `eight_from`, four from `scalar_until`
     std::size_t scalar_until = 0, eight_from = 0, wide_from = 0;
+    PairMemo memo_b;  // the lanes' second mass key (pair_lanes)
 #endif
     for (std::size_t q = 0; q < nn; ++q) {
 #if DPIFLOW_LANES
@@ -212,7 +213,7 @@ void System::compute_forces() {
         // pair of a kind alone or four with a history to release
         int scalar_next = 0;
         if (lanes_ >= 16 && q >= wide_from && q >= eight_from && q >= scalar_until && q + 16 <= nn) {
-          if (const int done = pair_lanes<F>(near + q, memo, lc, om, any_embedded, scalar_next,
+          if (const int done = pair_lanes<F>(near + q, memo, memo_b, lc, om, any_embedded, scalar_next,
                                              std::integral_constant<int, 16>{})) {
             q += static_cast<std::size_t>(done) - 1;
             continue;
@@ -224,7 +225,7 @@ void System::compute_forces() {
           ++stats_.lane_handbacks;
         }
         if (lanes_ >= 8 && q >= eight_from && q >= scalar_until && q + 8 <= nn) {
-          if (const int done = pair_lanes<F>(near + q, memo, lc, om, any_embedded, scalar_next,
+          if (const int done = pair_lanes<F>(near + q, memo, memo_b, lc, om, any_embedded, scalar_next,
                                              std::integral_constant<int, 8>{})) {
             q += static_cast<std::size_t>(done) - 1;
             continue;
@@ -236,7 +237,7 @@ void System::compute_forces() {
           ++stats_.lane_handbacks;
         }
         if (lanes_ >= 4 && q >= scalar_until && q + 4 <= nn) {
-          if (const int done = pair_lanes<F>(near + q, memo, lc, om, any_embedded, scalar_next,
+          if (const int done = pair_lanes<F>(near + q, memo, memo_b, lc, om, any_embedded, scalar_next,
                                              std::integral_constant<int, 4>{})) {
             q += static_cast<std::size_t>(done) - 1;
             continue;

@@ -4,7 +4,7 @@
 // that width's target attribute. Not a header of its own: no include guard, no includes.
 // NOLINTBEGIN
 
-struct LaneContact {  // four contacts i-j, one per lane; n from j to i
+struct LaneContact {  // W contacts i-j, one per lane; n from j to i
   V n0, n1, n2, gap;
   V vi0, vi1, vi2, wi0, wi1, wi2;
   V vj0, vj1, vj2, wj0, wj1, wj2;
@@ -12,6 +12,9 @@ struct LaneContact {  // four contacts i-j, one per lane; n from j to i
   V xi0, xi1, xi2;               // the tangential springs (Mindlin)
   V s, s_prev, s_prev2, jkr_sf;  // the JKR history (contact_state.hpp, ContactHistory)
   M use;                         // JKR: the lanes to solve (the others may hold anything)
+  // the memo's constants that depend on the masses (pair_memo.hpp: 1/m_i + 1/m_j, damping_coefficient and
+  // mindlin_damping_coefficient of m*), per lane: a batch may hold pairs of two mass keys
+  V inv_m, damping, mindlin;
 };
 
 struct LaneResult {
@@ -82,7 +85,8 @@ DPIFLOW_LANE_FN void jkr_lanes(const LaneContact& c, V delta, double r_star, con
   out.jkr_sf = pick(touch, s_f, c.jkr_sf);
 }
 
-// memo: the pair constants for (p, ri, rj, 1/m_i + 1/m_j), the same in all four lanes.
+// memo: the pair constants for (p, ri, rj), the same in all lanes, but for those in c (inv_m, damping,
+// mindlin).
 template <unsigned F>
 DPIFLOW_LANE_FN void lane_kernel(const LaneContact& c, const PairMemo& memo, const PairParams& p,
                                  const LoopConstants& lc, LaneResult& r) {
@@ -114,13 +118,13 @@ DPIFLOW_LANE_FN void lane_kernel(const LaneContact& c, const PairMemo& memo, con
   const V vn = dot(vr0, vr1, vr2, n0, n1, n2);
   r.approach = set1(-1.0);
   if (lc.watch_approach) {
-    V u = mul(mul(mul(set1(0.8), load), delta), set1(memo.inv_m));
+    V u = mul(mul(mul(set1(0.8), load), delta), c.inv_m);
     if constexpr ((F & kJkr) != 0) u = pick(lt(zero, u), u, zero);  // std::max(0.0, u)
     const V in_contact = add(mul(vn, vn), u);
     const V ap = dot(sub(c.vj0, c.vi0), sub(c.vj1, c.vi1), sub(c.vj2, c.vi2), n0, n1, n2);
     r.approach = pick(touch, in_contact, pick(gt(ap, zero), mul(ap, ap), r.approach));
   }
-  if constexpr ((F & kDamping) != 0) fn = pick(touch, sub(fn, mul(mul(set1(memo.damping), sqrt_a), vn)), fn);
+  if constexpr ((F & kDamping) != 0) fn = pick(touch, sub(fn, mul(mul(c.damping, sqrt_a), vn)), fn);
   V ft0 = zero, ft1 = zero, ft2 = zero;
   r.xi0 = c.xi0;
   r.xi1 = c.xi1;
@@ -148,7 +152,7 @@ DPIFLOW_LANE_FN void lane_kernel(const LaneContact& c, const PairMemo& memo, con
     const V ml = mul(set1(mu), load);
     const V inv_xi_max = div(mul(set1(8.0 * p.g_star), a), mul(set1(1.5), ml));
     const V len2 = dot(x0, x1, x2, x0, x1, x2);
-    const V cd = mul(set1(memo.mindlin), sqrt_a);
+    const V cd = mul(c.mindlin, sqrt_a);
     const M slack = le(len2, zero);
     const V len = sqrt(len2);
     const V u = mul(len, inv_xi_max);

@@ -170,20 +170,22 @@ class System {
                                                          PairMemo& memo, const LoopConstants& lc,
                                                          OverlapMax& om, std::integral_constant<int, 8>);
   template <unsigned F>
-  [[gnu::target("avx2")]] int pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
-                                         OverlapMax& om, bool any_embedded, int& scalar_next,
-                                         std::integral_constant<int, 4>);
+  [[gnu::target("avx2")]] int pair_lanes(const int* near, PairMemo& memo, PairMemo& memo_b,
+                                         const LoopConstants& lc, OverlapMax& om, bool any_embedded,
+                                         int& scalar_next, std::integral_constant<int, 4>);
   template <unsigned F>
-  [[gnu::target("avx512f,avx512dq")]] int pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
-                                                     OverlapMax& om, bool any_embedded, int& scalar_next,
+  [[gnu::target("avx512f,avx512dq")]] int pair_lanes(const int* near, PairMemo& memo, PairMemo& memo_b,
+                                                     const LoopConstants& lc, OverlapMax& om,
+                                                     bool any_embedded, int& scalar_next,
                                                      std::integral_constant<int, 8>);
   template <unsigned F>
   [[gnu::target("avx512f,avx512dq")]] bool carrier_lanes(const int* idx, const CarrierView& cv,
                                                          PairMemo& memo, const LoopConstants& lc,
                                                          OverlapMax& om, std::integral_constant<int, 16>);
   template <unsigned F>
-  [[gnu::target("avx512f,avx512dq")]] int pair_lanes(const int* near, PairMemo& memo, const LoopConstants& lc,
-                                                     OverlapMax& om, bool any_embedded, int& scalar_next,
+  [[gnu::target("avx512f,avx512dq")]] int pair_lanes(const int* near, PairMemo& memo, PairMemo& memo_b,
+                                                     const LoopConstants& lc, OverlapMax& om,
+                                                     bool any_embedded, int& scalar_next,
                                                      std::integral_constant<int, 16>);
 #endif
 
