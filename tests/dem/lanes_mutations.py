@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Mutation check of the force loop's lanes (stages/dem/lane_kernel.inc, force_lanes.inc, lane_ops8.hpp,
-integrator_lanes.hpp, effects/drag.cpp): each mutation below breaks one branch or one ordering of the lane
-code (the .inc files are the code of both widths; lane_ops8.hpp's mutations break the eight-lane width only,
-for the eight-lane comparison to catch); the bit-for-bit
+lane_ops16.hpp, range_lanes.hpp, force_loop.hpp's lane passes, integrator_lanes.inc, effects/drag_lanes.inc and the
+list's wide rebuild test): each mutation below breaks one branch or one ordering of the lane code (the .inc
+files are the code of every width; lane_ops8.hpp's mutations break the eight- and sixteen-lane widths,
+lane_ops16.hpp's the sixteen-lane one, for those comparisons to catch); the bit-for-bit
 comparison in tests/dem/force_lanes_test.cpp (Lanes.*) has to fail for it ("CAUGHT"). A mutation it does not
 notice ("SURVIVED") is a path the test scene does not reach. Not part of ctest (each mutation rebuilds
 test_dem, ~1.5 min).
@@ -22,18 +23,22 @@ S = SRC + '/stages/dem/'
 K = S + 'lane_kernel.inc'
 L = S + 'force_lanes.inc'
 O8 = S + 'lane_ops8.hpp'
-I = S + 'integrator_lanes.hpp'
-D = S + 'effects/drag.cpp'
+O16 = S + 'lane_ops16.hpp'
+FL = S + 'force_loop.hpp'
+R = S + 'range_lanes.hpp'
+N = S + 'neighbor_list.cpp'
+I = S + 'integrator_lanes.inc'
+D = S + 'effects/drag_lanes.inc'
 # (file, name, original text, mutated text)
 M=[
  (L,'pair-backed','if (embedded_[i]) backed_[j] = 1;\n        if (embedded_[j]) backed_[i] = 1;','(void)i;\n        (void)j;'),
  (L,'pair-torque-j','tpj[1] += tj[1][l];','tpj[1] += ti[1][l];'),
  (L,'pair-order','    fj[0] -= f[0][l];','    fj[0] = fj[0] - f[0][l] * 1.0000000000000002;'),
  (L,'carrier-order','fl[0] = minus_in_order(fl[0], r.f0);','fl[0] = fl[0] - max_of(r.f0) * 4;'),
- (L,'fast-key','if (bits(same) == kAll) active = kAll;','(void)same;\n      active = kAll;'),
+ (L,'carrier-key','if (bits(same) != kAll) return false;','(void)same;'),
  (L,'approach-max','if (m >= 0) om.approach2 = std::max(om.approach2, m);','if (m >= 0) om.approach2 = std::max(om.approach2, 0.999 * m);'),
  (L,'inactive-spring','pick(keep, r.xi0, c.xi0)','r.xi0'),
- (L,'all-out-release','      for (int k = 0; k < W; ++k)\n        if (hist[k].live) return false;\n    ++stats_','    ++stats_'),
+ (FL,'carrier-gone','if (lh[i].live) release(lh[i], nullptr, static_cast<int>(i), static_cast<int>(L));\n            }','(void)i;\n            }'),
  (K,'vdw-beyond','add(add(h, vri), vrj)','add(vri, vrj)'),
  (K,'jkr-guess','add(mul(set1(3.0), sub(c.s, c.s_prev)), c.s_prev2)','add(mul(set1(2.0), sub(c.s, c.s_prev)), c.s_prev2)'),
  (K,'jkr-conv','mul(mul(set1(1e-13), sn), fp)','mul(mul(set1(1e-10), sn), fp)'),
@@ -53,17 +58,19 @@ M += [
  (K,'rolling-eps','pick(lt(wn, veps), veps, wn)','pick(lt(wn, veps), wn, wn)'),
  (K,'vdw-hmin','set1(memo.vdw_min)','set1(memo.vdw_min * 1.0000001)'),
  (K,'approach-apart','mul(ap, ap), r.approach','ap, r.approach'),
- (K,'approach-touch','set1(memo.inv_m))','set1(memo.inv_m * 1.01))'),
- (K,'damping','mul(mul(set1(memo.damping), sqrt_a), vn)','mul(set1(memo.damping), vn)'),
+ (K,'approach-touch','mul(mul(mul(set1(0.8), load), delta), c.inv_m)','mul(mul(mul(set1(0.8), load), delta), mul(c.inv_m, set1(1.01)))'),
+ (K,'damping','mul(mul(c.damping, sqrt_a), vn)','mul(c.damping, vn)'),
  (K,'torque','r.ti0 = add(mul(vri, q0), m0);','r.ti0 = sub(mul(vri, q0), m0);'),
  (K,'carrier-torque','r.tj0 = sub(mul(vrj, q0), m0);','r.tj0 = add(mul(vrj, q0), m0);'),
- (L,'release-in-range','if ((active & ~touching & (1 << k)) && hist[k].live) return false;','(void)0;'),
- (L,'release-out','if (kHistory && hist[k].live) return false;','(void)0;'),
+ (L,'release-in-range','if (!(touching & (1 << k)) && h[k]->live) return false;','(void)0;'),
+ (R,'carrier-self','if (self - i < 8) keep &= ~(1u << (self - i));','(void)self;'),
  (L,'pinch','        to_embed_.push_back(static_cast<int>(i));','        (void)0;'),
- (L,'memo-key','} else if (!memo.holds(pk, ri, cv.r, inv_m, mi)) {\n        return false;','} else if (!memo.holds(pk, ri, cv.r, inv_m, mi)) {\n        (void)0;'),
- (L,'skip-embedded','|| cv.large_before(i) || embedded_[i]) continue;','|| cv.large_before(i)) continue;'),
+ (R,'carrier-skip-embedded','static_cast<unsigned>(in) & ~static_cast<unsigned>(_pext_u64(w, 0x0101010101010101ull));','static_cast<unsigned>(in);'),
+ (N,'rebuild-wide-max','top1 = maximum(e, top1);','top1 = top1;'),
  (L,'pair-release','if (!(touching & (1 << l)) && h[l]->live) return 0;','(void)0;'),
- (L,'pair-memo','} else if (!memo.holds(pk, ri, rj, inv_m, mi)) {\n      taken = l;','} else if (!memo.holds(pk, ri, rj, inv_m, mi)) {\n      (void)0;'),
+ (L,'pair-kind','const int kind = (bits(same_size) & same_material) | 1;','const int kind = kAll;'),
+ (L,'pair-key-a','(bits(both(eq(inv_m, set1(inv_m0)), eq(mi, set1(mi0)))) & kind) | 1;','kind | 1;'),
+ (L,'pair-key-b','c.damping = pick(b, set1(memo_b.damping), set1(memo.damping));','c.damping = set1(memo.damping);'),
  (L,'pair-partial','  for (int l = 0; l < taken; ++l) {\n    double* fi','  for (int l = 0; l < W; ++l) {\n    double* fi'),
  (L,'pair-partial-history','store_history<F>(h, mask(act), c, r, w4);','store_history<F>(h, all_ones(), c, r, w4);'),
  (L,'pair-partial-live','  for (int l = 0; l < taken; ++l)\n    if (touching & (1 << l)) h[l]->live = true;','  for (int l = 0; l < W; ++l)\n    if (bits(r.touch) & (1 << l)) h[l]->live = true;'),
@@ -78,6 +85,15 @@ M += [
  (O8,'w8-store3','lanes::store3(p + 12, high(x), high(y), high(z));','lanes::store3(p + 12, high(x), high(z), high(y));'),
  (O8,'w8-pick','return _mm512_mask_blend_pd(m, a, b);','return _mm512_mask_blend_pd(static_cast<__mmask8>(m & 0x7F), a, b);'),
  (O8,'w8-gather','y = gather(p + 1, idx3);\n  z = gather(p + 2, idx3);\n}\nDPIFLOW_AVX512','y = gather(p + 2, idx3);\n  z = gather(p + 2, idx3);\n}\nDPIFLOW_AVX512'),
+]
+M += [
+ (O16,'w16-minus-order','w8::minus_in_order(w8::minus_in_order(acc, v.lo), v.hi)','w8::minus_in_order(w8::minus_in_order(acc, v.hi), v.lo)'),
+ (O16,'w16-mask','w8::mask((bits >> 8) & 0xFF)','w8::mask(bits & 0xFF)'),
+ (O16,'w16-bits','w8::bits(m.lo) | (w8::bits(m.hi) << 8)','w8::bits(m.lo) | (w8::bits(m.lo) << 8)'),
+ (O16,'w16-rows','w8::rows(r + 8, x.hi, y.hi, z.hi, w.hi);','w8::rows(r, x.hi, y.hi, z.hi, w.hi);'),
+ (O16,'w16-store-rows','w8::store_rows(r + 8, x.hi, y.hi, z.hi, w.hi);','w8::store_rows(r + 8, x.hi, z.hi, y.hi, w.hi);'),
+ (O16,'w16-gather-int','return {w8::gather_int(p, idx.lo), w8::gather_int(p, idx.hi)};','return {w8::gather_int(p, idx.lo), w8::gather_int(p, idx.lo)};'),
+ (O16,'w16-max','return std::max(w8::max_of(v.lo), w8::max_of(v.hi));','return w8::max_of(v.lo);'),
 ]
 only = sys.argv[3:]
 survived = 0

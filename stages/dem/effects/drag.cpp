@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <numbers>
 #include <stdexcept>
 #include <type_traits>
@@ -14,11 +13,6 @@
 namespace dpiflow::dem {
 
 namespace {
-inline bool none_fixed8(const std::uint8_t* f) {
-  std::uint64_t b;
-  std::memcpy(&b, f, 8);
-  return b == 0;
-}
 
 // drag_coefficient() for one model, inline in the particle loop (root(): the same value as std::sqrt)
 template <DragModel M>
@@ -76,16 +70,16 @@ void Drag::apply_simple(Particles& p) const {
   double d_last = -1, re_per_s = 0, f_per_cd = 0, slip_f = 1;
   for (std::size_t i = 0; i < n; ++i) {
 #if DPIFLOW_LANES
-    // eight (or four) at a time when all are free and of the last diameter (the factors are then the same)
+    // eight (or four) at a time when all are of the last diameter (the factors are then the same; the
+    // lanes leave fixed particles alone)
     if constexpr (M == DragModel::DiFelice) {
-      if (lanes_ == 8 && i + 8 <= n && d_last > 0 && none_fixed8(fixed + i) &&
+      if (lanes_ == 8 && i + 8 <= n && d_last > 0 &&
           di_felice_lanes<Shear>(p, i, d_last, re_per_s, f_per_cd, slip_f,
                                  std::integral_constant<int, 8>{})) {
         i += 7;
         continue;
       }
       if (lanes_ >= 4 && i + 4 <= n && d_last > 0 &&
-          (fixed[i] | fixed[i + 1] | fixed[i + 2] | fixed[i + 3]) == 0 &&
           di_felice_lanes<Shear>(p, i, d_last, re_per_s, f_per_cd, slip_f,
                                  std::integral_constant<int, 4>{})) {
         i += 3;

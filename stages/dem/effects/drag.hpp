@@ -32,8 +32,8 @@ class Drag : public BodyForce {
   template <bool Shear, DragModel M>
   void apply_simple(Particles& p) const;
   // apply_simple<Shear, DiFelice> on particles i .. i+W-1 (W = 4, AVX2, or 8, AVX-512) of one diameter,
-  // none fixed, with that diameter's factors (drag_lanes.inc); false (nothing changed) when they are not
-  // all of diameter d
+  // with that diameter's factors (drag_lanes.inc; fixed ones left alone); false (nothing changed) when they
+  // are not all of diameter d
   template <bool Shear>
   [[gnu::target("avx2")]] bool di_felice_lanes(Particles& p, std::size_t i, double d, double re_per_s,
                                                double f_per_cd, double slip_f,

@@ -3,7 +3,7 @@
 // NOLINTBEGIN
 
 // The scalar loop's arithmetic in its order per lane (the same bits): the profile's clamp as std::clamp, the
-// lanes with |u - v| = 0 (ss <= 0) left alone.
+// lanes with |u - v| = 0 (ss <= 0) and those of fixed particles left alone.
 template <bool Shear>
 DPIFLOW_LANE_TARGET bool Drag::di_felice_lanes(Particles& p, std::size_t i, double d, double re_per_s,
                                                double f_per_cd, double slip_f,
@@ -30,7 +30,9 @@ DPIFLOW_LANE_TARGET bool Drag::di_felice_lanes(Particles& p, std::size_t i, doub
   load3(p.v[0].data() + 3 * i, v0, v1, v2);
   const V s0 = sub(u0, v0), s1 = sub(u1, v1), s2 = sub(u2, v2);
   const V ss = dot(s0, s1, s2, s0, s1, s2);
-  const M moving = nle(ss, set1(0.0));
+  int free = 0;
+  for (int k = 0; k < W; ++k) free |= p.fixed[i + static_cast<std::size_t>(k)] ? 0 : 1 << k;
+  const M moving = both(nle(ss, set1(0.0)), mask(free));
   const V s = sqrt(ss);
   const V re = mul(set1(re_per_s), s);
   const V c = add(set1(0.63), div(set1(4.8), sqrt(re)));
