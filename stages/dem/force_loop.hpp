@@ -396,14 +396,7 @@ void System::compute_forces() {
     if (plane) {
       const double pn[3] = {plane->normal().x(), plane->normal().y(), plane->normal().z()};
       const double pp[3] = {plane->point().x(), plane->point().y(), plane->point().z()};
-      for (std::size_t i = 0; i < np; ++i) {
-        const double gap = (x[3 * i] - pp[0]) * pn[0] + (x[3 * i + 1] - pp[1]) * pn[1] +
-                           (x[3 * i + 2] - pp[2]) * pn[2] - rad[i];
-        if (gap > range || P.fixed[i]) {
-          if constexpr (kHistory)
-            if (wh[i].live && !P.fixed[i]) release(wh[i], kL ? wlog + i : nullptr, static_cast<int>(i), wid);
-          continue;
-        }
+      const auto wall_contact = [&](std::size_t i, double gap) {
         if (gap < -rad[i]) {
           through_wall_ = static_cast<int>(i);
           through_wall_id_ = static_cast<int>(w);
@@ -411,6 +404,39 @@ void System::compute_forces() {
         if (pinch && gap < 0) backed_[i] = 1;
         interact<F, true>(static_cast<int>(i), wid, pn, gap, 0.0, zero, zero, 0.0, 0.0, wm, wh[i],
                           kL ? wlog + i : nullptr, memo, lc, om);
+      };
+      std::size_t i0 = 0;
+#if DPIFLOW_LANES
+      if constexpr (kLanes)
+        if (lanes_ >= 8) {  // the range test eight at a time (range_lanes.hpp), the rest below
+          i0 = np - np % 8;
+          near_.resize(np);
+          gone_.resize(i0);
+          std::size_t ng = 0;
+          const std::size_t m =
+              lanes::w8::wall_range_pass(x, rad, P.fixed.data(), i0, pp, pn, range, near_.data(),
+                                         wall_near_[w].data(), gone_.data(), &ng);
+          if constexpr (kHistory)
+            for (std::size_t g = 0; g < ng; ++g) {
+              const auto i = static_cast<std::size_t>(gone_[g]);
+              if (wh[i].live) release(wh[i], nullptr, static_cast<int>(i), wid);
+            }
+          for (std::size_t q = 0; q < m; ++q) {
+            const auto i = static_cast<std::size_t>(near_[q]);
+            wall_contact(i, (x[3 * i] - pp[0]) * pn[0] + (x[3 * i + 1] - pp[1]) * pn[1] +
+                                (x[3 * i + 2] - pp[2]) * pn[2] - rad[i]);
+          }
+        }
+#endif
+      for (std::size_t i = i0; i < np; ++i) {
+        const double gap = (x[3 * i] - pp[0]) * pn[0] + (x[3 * i + 1] - pp[1]) * pn[1] +
+                           (x[3 * i + 2] - pp[2]) * pn[2] - rad[i];
+        if (gap > range || P.fixed[i]) {
+          if constexpr (kHistory)
+            if (wh[i].live && !P.fixed[i]) release(wh[i], kL ? wlog + i : nullptr, static_cast<int>(i), wid);
+          continue;
+        }
+        wall_contact(i, gap);
       }
       continue;
     }

@@ -93,5 +93,52 @@ namespace dpiflow::dem::lanes::w8 {
   return nn;
 }
 
+// The bits of the eight bytes at p that are not zero (bit k = byte k), for flags that may hold any nonzero
+// value.
+[[gnu::target("avx512f,avx512dq,avx512vl,bmi2")]] inline unsigned nonzero_bytes(const std::uint8_t* p) {
+  std::uint64_t b;
+  std::memcpy(&b, p, 8);
+  const std::uint64_t high =
+      (b | ((b & 0x7F7F7F7F7F7F7F7Full) + 0x7F7F7F7F7F7F7F7Full)) & 0x8080808080808080ull;
+  return static_cast<unsigned>(_pext_u64(high, 0x8080808080808080ull));
+}
+
+// The plane wall loop's range pass eight particles at a time: particles i = 0 .. n8 - 1 (n8 a multiple of
+// eight) not fixed whose gap to the plane (point pp, unit normal pn) is within range, as the scalar loop
+// tests it (gap = ((x0 - p0) n0 + (x1 - p1) n1) + (x2 - p2) n2 - r_i, not gap > range: the same bits),
+// appended to near in order. was_near[i] = 0 where the particle was out of range and not fixed at the last
+// pass (then it holds no live history), else 1; those not fixed that were 1 and are out of range now go
+// to gone, for the caller to release their histories if live. Returns the number listed; *n_gone is set.
+[[gnu::target("avx512f,avx512dq,avx512vl,bmi2")]] inline std::size_t wall_range_pass(
+    const double* x, const double* rad, const std::uint8_t* fixed, std::size_t n8, const double* pp,
+    const double* pn, double range, int* near, std::uint8_t* was_near, int* gone, std::size_t* n_gone) {
+  std::size_t nn = 0, ng = 0;
+  const __m256i step = _mm256_set1_epi32(8);
+  __m256i i8 = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const V p0 = set1(pp[0]), p1 = set1(pp[1]), p2 = set1(pp[2]);
+  const V n0 = set1(pn[0]), n1 = set1(pn[1]), n2 = set1(pn[2]), vrange = set1(range);
+  for (std::size_t i = 0; i < n8; i += 8) {
+    V x0, x1, x2;
+    load3(x + 3 * i, x0, x1, x2);
+    const V gap =
+        sub(add(add(mul(sub(x0, p0), n0), mul(sub(x1, p1), n1)), mul(sub(x2, p2), n2)), load(rad + i));
+    const unsigned fix = nonzero_bytes(fixed + i);
+    const unsigned out = static_cast<unsigned>(gt(gap, vrange)) & ~fix & 0xFFu;
+    const unsigned keep = ~static_cast<unsigned>(gt(gap, vrange)) & ~fix & 0xFFu;
+    _mm256_mask_compressstoreu_epi32(near + nn, static_cast<__mmask8>(keep), i8);
+    nn += static_cast<std::size_t>(__builtin_popcount(keep));
+    std::uint64_t w;
+    std::memcpy(&w, was_near + i, 8);
+    const auto was = static_cast<unsigned>(_pext_u64(w, 0x0101010101010101ull));
+    for (unsigned left = was & out; left; left &= left - 1)
+      gone[ng++] = static_cast<int>(i) + __builtin_ctz(left);
+    w = _pdep_u64(~out & 0xFFu, 0x0101010101010101ull);
+    std::memcpy(was_near + i, &w, 8);
+    i8 = _mm256_add_epi32(i8, step);
+  }
+  *n_gone = ng;
+  return nn;
+}
+
 }  // namespace dpiflow::dem::lanes::w8
 #endif

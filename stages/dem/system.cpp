@@ -191,6 +191,7 @@ void System::init(double dt) {
   large_hist_.assign(large_.size(), std::vector<ContactHistory>(n));
   large_near_.assign(large_.size(), std::vector<std::uint8_t>(n, 1));  // 1: check every history at first
   wall_hist_.assign(walls_.size(), std::vector<ContactHistory>(n));
+  wall_near_.assign(walls_.size(), std::vector<std::uint8_t>(n, 1));
   const std::size_t nlog = log_contacts_ ? n : 0;
   large_log_.assign(large_.size(), std::vector<ContactLogState>(nlog));
   wall_log_.assign(walls_.size(), std::vector<ContactLogState>(nlog));

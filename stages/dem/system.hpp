@@ -200,6 +200,7 @@ class System {
   // large_near_[l][i] = 1: particle i was in range of large body l at the last force evaluation (or may
   // be: the carrier loop's range pass checks the histories of those only)
   std::vector<std::vector<std::uint8_t>> large_near_;
+  std::vector<std::vector<std::uint8_t>> wall_near_;  // the same for the plane walls (range_lanes.hpp)
   std::vector<std::vector<ContactLogState>> large_log_, wall_log_;  // with the contact log only
   std::vector<ContactRecord> log_;
   std::vector<int> near_;  // force loop scratch: listed pairs within range this step

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Mutation check of the force loop's lanes (stages/dem/lane_kernel.inc, force_lanes.inc, lane_ops8.hpp,
-lane_ops16.hpp, range_lanes.hpp, force_loop.hpp's lane passes, integrator_lanes.inc, effects/drag_lanes.inc and the
-list's wide rebuild test): each mutation below breaks one branch or one ordering of the lane code (the .inc
+lane_ops16.hpp, range_lanes.hpp, force_loop.hpp's lane passes, integrator_lanes.inc, effects/drag_lanes.inc
+and the list's wide rebuild test): each mutation below breaks one branch or one ordering of the lane code (the .inc
 files are the code of every width; lane_ops8.hpp's mutations break the eight- and sixteen-lane widths,
 lane_ops16.hpp's the sixteen-lane one, for those comparisons to catch); the bit-for-bit
 comparison in tests/dem/force_lanes_test.cpp (Lanes.*) has to fail for it ("CAUGHT"). A mutation it does not
@@ -93,6 +93,8 @@ M += [
  (O16,'w16-rows','w8::rows(r + 8, x.hi, y.hi, z.hi, w.hi);','w8::rows(r, x.hi, y.hi, z.hi, w.hi);'),
  (O16,'w16-store-rows','w8::store_rows(r + 8, x.hi, y.hi, z.hi, w.hi);','w8::store_rows(r + 8, x.hi, z.hi, y.hi, w.hi);'),
  (O16,'w16-gather-int','return {w8::gather_int(p, idx.lo), w8::gather_int(p, idx.hi)};','return {w8::gather_int(p, idx.lo), w8::gather_int(p, idx.lo)};'),
+ (R,'wall-fixed','const unsigned keep = ~static_cast<unsigned>(gt(gap, vrange)) & ~fix & 0xFFu;','const unsigned keep = ~static_cast<unsigned>(gt(gap, vrange)) & 0xFFu;'),
+ (FL,'wall-gone','if (wh[i].live) release(wh[i], nullptr, static_cast<int>(i), wid);','(void)i;'),
  (O16,'w16-max','return std::max(w8::max_of(v.lo), w8::max_of(v.hi));','return w8::max_of(v.lo);'),
 ]
 only = sys.argv[3:]
