@@ -1,8 +1,9 @@
-// The force loop four contacts at a time (AVX2 lanes) or eight (AVX-512), Hertz or JKR, without the contact
-// log: the carrier loop (consecutive drugs against a large body) and the listed pairs (consecutive entries
-// of the in-range list). Included by force_loop.hpp only. The lane functions are target("avx2") or
-// target("avx512f,avx512dq"), so the portable build keeps its SSE2 baseline and takes them only where the
-// CPU has those (System::init, `lanes_`). The code is in force_lanes.inc, once for both widths.
+// The force loop four contacts at a time (AVX2 lanes), eight or sixteen (AVX-512: one register or two side by
+// side), Hertz or JKR, without the contact log: the carrier loop (consecutive entries of the drugs in range
+// of a large body) and the listed pairs (consecutive entries of the in-range list). Included by
+// force_loop.hpp only. The lane functions are target("avx2") or target("avx512f,avx512dq"), so the portable
+// build keeps its SSE2 baseline and takes them only where the CPU has those (System::init, `lanes_`). The
+// code is in force_lanes.inc, once for every width.
 //
 // The same results to the last bit as the scalar loop: the kernel (lane_kernel.hpp) gives each lane the
 // scalar kernel's value, and what a contact adds to shared state (the particles' forces and torques, the

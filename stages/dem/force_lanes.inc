@@ -1,8 +1,8 @@
-// The force loop's lanes, written once for both widths: included by force_lanes.hpp with DPIFLOW_LANE_NS =
-// w4 (AVX2, four lanes) or w8 (AVX-512, eight), DPIFLOW_LANE_FN the inline helpers' attribute and
-// DPIFLOW_LANE_TARGET the members' (lane_ops.hpp, lane_ops8.hpp). Inside, W is the width, V a register, M a
-// lane mask. Not a header of its own: no include guard, no includes.
-// NOLINTBEGIN
+// The force loop's lanes, written once for every width: included by force_lanes.hpp with DPIFLOW_LANE_NS =
+// w4 (AVX2, four lanes), w8 (AVX-512, eight) or w16 (two AVX-512 registers, sixteen), DPIFLOW_LANE_FN the
+// inline helpers' attribute and DPIFLOW_LANE_TARGET the members' (lane_ops.hpp, lane_ops8.hpp,
+// lane_ops16.hpp). Inside, W is the width, V a register (or pair), M a lane mask. Not a header of its own: no
+// include guard, no includes. NOLINTBEGIN
 
 namespace lanes::DPIFLOW_LANE_NS {
 

@@ -1,10 +1,11 @@
-// The contact kernel (Hertz or JKR) on four contacts at once (AVX2 lanes) or eight (AVX-512), for the force
-// loop's lanes (force_lanes.hpp): System::interact<F, false> of force_loop.hpp with every branch turned into
-// a blend of both of its sides and every operation in the scalar code's order, so that each lane gives the
-// scalar kernel's bits (add, sub, mul, div and sqrt are correctly rounded, whether scalar or packed; the
-// portable build has no fused multiply-add). The effects' scalar sources are the reference: hertz.hpp,
-// jkr.hpp, damping.hpp, mindlin.hpp (mindlin_xyz), rolling.hpp (rolling_xyz), vdw.hpp (vdw_sphere_sphere). It
-// reads and writes no memory: the callers load the contacts and store the results in the scalar order.
+// The contact kernel (Hertz or JKR) on four contacts at once (AVX2 lanes), eight or sixteen (AVX-512), for
+// the force loop's lanes (force_lanes.hpp): System::interact<F, false> of force_loop.hpp with every branch
+// turned into a blend of both of its sides and every operation in the scalar code's order, so that each lane
+// gives the scalar kernel's bits (add, sub, mul, div and sqrt are correctly rounded, whether scalar or
+// packed; the portable build has no fused multiply-add). The effects' scalar sources are the reference:
+// hertz.hpp, jkr.hpp, damping.hpp, mindlin.hpp (mindlin_xyz), rolling.hpp (rolling_xyz), vdw.hpp
+// (vdw_sphere_sphere). It reads and writes no memory: the callers load the contacts and store the results in
+// the scalar order.
 #pragma once
 #include "stages/dem/lane_ops16.hpp"
 #if DPIFLOW_LANES

@@ -1,6 +1,7 @@
-// The contact kernel, written once for both lane widths: included by lane_kernel.hpp into namespace
-// lanes::w4 (AVX2, four lanes) and lanes::w8 (AVX-512, eight), where V is the register, M the lane mask and
-// the arithmetic, compares and blends are that width's (lane_ops.hpp, lane_ops8.hpp); DPIFLOW_LANE_FN is
+// The contact kernel, written once for every lane width: included by lane_kernel.hpp into namespace
+// lanes::w4 (AVX2, four lanes), lanes::w8 (AVX-512, eight) and lanes::w16 (two AVX-512 registers, sixteen),
+// where V is the register, M the lane mask and the arithmetic, compares and blends are that width's
+// (lane_ops.hpp, lane_ops8.hpp, lane_ops16.hpp); DPIFLOW_LANE_FN is
 // that width's target attribute. Not a header of its own: no include guard, no includes.
 // NOLINTBEGIN
 

@@ -9,9 +9,6 @@
 #define DPIFLOW_LANES 1
 #include <immintrin.h>
 
-#include <cstdint>
-#include <cstring>
-
 #define DPIFLOW_AVX2 [[gnu::target("avx2"), gnu::always_inline]] inline
 #define DPIFLOW_TARGET_AVX2 [[gnu::target("avx2")]]
 
@@ -178,13 +175,6 @@ DPIFLOW_AVX2 void store_index(int* p, __m128i i) {
 DPIFLOW_AVX2 __m128i set1_int(int v) {
   return _mm_set1_epi32(v);
 }
-// whether any of the four bytes at p is set (flags of four consecutive particles)
-DPIFLOW_AVX2 bool any_set(const std::uint8_t* p) {
-  std::uint32_t b;
-  std::memcpy(&b, p, 4);
-  return b != 0;
-}
-
 // The lanes of three registers into rows of out (out[c][k] = lane k of register c), for loops over the lanes.
 DPIFLOW_AVX2 void spill3(double (*out)[4], __m256d a, __m256d b, __m256d c) {
   _mm256_storeu_pd(out[0], a);

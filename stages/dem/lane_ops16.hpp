@@ -9,8 +9,6 @@
 #include "stages/dem/lane_ops8.hpp"
 #if DPIFLOW_LANES
 #include <algorithm>
-#include <cstdint>
-#include <cstring>
 
 namespace dpiflow::dem::lanes::w16 {
 
@@ -129,9 +127,6 @@ DPIFLOW_AVX512 void store_index(int* p, I i) {
 }
 DPIFLOW_AVX512 I set1_int(int v) {
   return {w8::set1_int(v), w8::set1_int(v)};
-}
-DPIFLOW_AVX512 bool any_set(const std::uint8_t* p) {
-  return w8::any_set(p) || w8::any_set(p + 8);
 }
 // The four doubles at each of r[0..15] as one register pair per component, and back.
 DPIFLOW_AVX512 void rows(const double* const* r, V& x, V& y, V& z, V& w) {

@@ -7,8 +7,6 @@
 #pragma once
 #include "stages/dem/lane_ops.hpp"
 #if DPIFLOW_LANES
-#include <cstdint>
-#include <cstring>
 
 #define DPIFLOW_AVX512 [[gnu::target("avx512f,avx512dq"), gnu::always_inline]] inline
 #define DPIFLOW_TARGET_AVX512 [[gnu::target("avx512f,avx512dq")]]
@@ -159,11 +157,6 @@ DPIFLOW_AVX512 void store_index(int* p, __m256i i) {
 }
 DPIFLOW_AVX512 __m256i set1_int(int v) {
   return _mm256_set1_epi32(v);
-}
-DPIFLOW_AVX512 bool any_set(const std::uint8_t* p) {
-  std::uint64_t b;
-  std::memcpy(&b, p, 8);
-  return b != 0;
 }
 // The four doubles at each of r[0..7] as one register per component, and back.
 DPIFLOW_AVX512 void rows(const double* const* r, V& x, V& y, V& z, V& w) {

@@ -9,7 +9,7 @@ notice ("SURVIVED") is a path the test scene does not reach. Not part of ctest (
 test_dem, ~1.5 min).
 
     cp -r REPO /tmp/lanes-src && cmake -S /tmp/lanes-src -B /tmp/lanes-build -DCMAKE_BUILD_TYPE=RelWithDebInfo
-    python3 tests/dem/lanes_mutations.py /tmp/lanes-src /tmp/lanes-build [NAME ...]
+    python3 tests/dem/lanes_mutations.py /tmp/lanes-src /tmp/lanes-build [NAME ...]   # NAMEs in that order
 
 It edits the copy in SRC (restoring each file after its mutation), never the repository it is run from.
 """
@@ -79,7 +79,6 @@ M += [
  (O8,'w8-minus-order','lanes::minus_in_order(lanes::minus_in_order(acc, low(v)), high(v))','lanes::minus_in_order(lanes::minus_in_order(acc, high(v)), low(v))'),
  (O8,'w8-plus-order','lanes::plus_in_order(lanes::plus_in_order(acc, low(v)), high(v))','lanes::plus_in_order(lanes::plus_in_order(acc, high(v)), low(v))'),
  (O8,'w8-max','return lanes::max_of(_mm256_max_pd(low(v), high(v)));','return lanes::max_of(low(v));'),
- (O8,'w8-any-set','  return b != 0;\n}\n// The four','  return (b & 0xFFFFFFFFu) != 0;\n}\n// The four'),
  (O8,'w8-rows','lanes::rows4(r[4], r[5], r[6], r[7], x1, y1, z1, w1);','lanes::rows4(r[4], r[5], r[7], r[6], x1, y1, z1, w1);'),
  (O8,'w8-store-rows','lanes::store_rows4(r[4], r[5], r[6], r[7]','lanes::store_rows4(r[4], r[6], r[5], r[7]'),
  (O8,'w8-store3','lanes::store3(p + 12, high(x), high(y), high(z));','lanes::store3(p + 12, high(x), high(z), high(y));'),
@@ -98,10 +97,13 @@ M += [
  (O16,'w16-max','return std::max(w8::max_of(v.lo), w8::max_of(v.hi));','return w8::max_of(v.lo);'),
 ]
 only = sys.argv[3:]
+unknown = [n for n in only if n not in {m[1] for m in M}]
+if unknown:
+    sys.exit('unknown mutation(s): ' + ' '.join(unknown))
+if only:  # in the order given
+    M = [m for n in only for m in M if m[1] == n]
 survived = 0
 for F, name, a, b in M:
-    if only and name not in only:
-        continue
     orig = open(F).read()
     if orig.count(a) != 1:
         print(name, 'PATTERN NOT FOUND ONCE', orig.count(a), flush=True)
