@@ -43,6 +43,9 @@ void coated_carrier(System& s, const std::vector<std::string>& effects, bool ada
   // one drug on the axis above the carrier, moving with it: no tangential motion at all in the first step
   // (Mindlin's spring stays zero: its own branch)
   s.particles.add(c + Vec3(0, 0, rc + rd - 10e-9), 2 * rd, 1490, md, v);
+  // a drug away from the carrier, 30 nm above the floor, at 12 m/s towards it: a wall contact that ends, the
+  // drug leaving the wall's range (its history released)
+  s.particles.add(Vec3(200e-6, 0, rd + 30e-9), 2 * rd, 1490, md, Vec3(0, 0, -12));
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
   const int n = 600;
@@ -240,6 +243,9 @@ TEST_F(Lanes, TheSceneHasWhatTheLanesMustMatch) {
   s.run(600);
   EXPECT_GT(s.stats().lane_handbacks, 600);  // batches handed back (the second size, releases)
   EXPECT_GT(s.embedded_count(), 0);          // pinched drugs, skipped by both paths
+  // the bouncing drug (particle 2) touched the floor and left its range
+  EXPECT_GT(s.particles.v[2].z(), 0);
+  EXPECT_GT(s.particles.x[2].z(), 1e-6 + s.interaction_range());
   int touching = 0, apart = 0, pairs_touching = 0, pairs_apart = 0;
   s.for_each_near(s.interaction_range(), [&](int i, int j, double gap) {
     if (j < 0) return;  // walls
