@@ -61,7 +61,10 @@ void coated_carrier(System& s, const std::vector<std::string>& effects, bool ada
     const double r = (k % 9 == 4 && !run_of_one) ? 1.2 * rd : rd;  // a second size: another memo key
     const double gap =
         run_of_one ? -30e-9 + 60e-9 * (0.5 + 0.5 * u(rng)) : -40e-9 + 200e-9 * (0.5 + 0.5 * u(rng));
-    const Vec3 pos = c + (rc + r + gap) * dir;
+    // the band below (k in [400, 440)) starts in contact: without adhesion (no vdW range) a contact that
+    // ends leaves the carrier's range in the same step (its history released by the range pass)
+    const double gap_band = (k >= 400 && k < 440) ? -20e-9 : gap;
+    const Vec3 pos = c + (rc + r + gap_band) * dir;
     if (pos.z() < r + 0.05e-6) continue;
     const Vec3 dv(u(rng), u(rng), u(rng));  // up to 0.17 m/s relative to the carrier
     const Vec3 w(2e5 * u(rng), 2e5 * u(rng), 2e5 * u(rng));
@@ -203,6 +206,9 @@ TEST_F(Lanes, EachSubsetOfTheHertzEffectsGivesTheScalarLoopsBits) {
   expect_bitwise_equal({"hertz"}, true, 300);
   expect_bitwise_equal({"hertz", "vdw"}, false, 300);
   expect_bitwise_equal({"hertz", "damping", "mindlin"}, true, 300);
+  // the fixed step: no interaction range beyond contact (the adaptive step's is 0.05 diameters), so a
+  // contact that ends leaves the range at once (fewer contacts: fewer batches)
+  expect_bitwise_equal({"hertz", "damping", "mindlin"}, false, 300, 4);
   // without adhesion or damping fewer drugs stay in contact here: fewer batches
   expect_bitwise_equal({"hertz", "rolling"}, false, 300, 4);
 }
