@@ -311,22 +311,27 @@ void Store::ingest(std::vector<FinishedTask>& batch) {
       } else {  // no begin_attempt (e.g. a reconciled spool file): record the attempt now
         auto q = db.use(
             "INSERT INTO attempt(key, executor, host, job_id, start, \"end\", status, wall_s, cpu_s, "
-            "peak_rss_mb, "
-            "dpiflow_version, stage_version, warnings) VALUES (?, ?, ?, ?, ?, ?, 'ok', ?, ?, ?, ?, ?, ?)");
+            "peak_rss_mb, dpiflow_version, stage_version, warnings, inputs) "
+            "VALUES (?, ?, ?, ?, ?, ?, 'ok', ?, ?, ?, ?, ?, ?, ?)");
         q->bind(1, t.key).bind(2, t.info.executor).bind(3, t.info.host).bind(4, t.info.job_id);
         q->bind(5, t.info.start_unix > 0 ? t.info.start_unix : end).bind(6, end);
         bind_num(*q, 7, t.info.wall_s);
         bind_num(*q, 8, t.info.cpu_s);
         bind_num(*q, 9, t.info.peak_rss_mb);
         q->bind(10, t.info.dpiflow_version).bind(11, t.info.stage_version).bind(12, c.warnings_json);
+        if (t.info.inputs.empty())
+          q->bind_null(13);
+        else
+          q->bind(13, t.info.inputs);
         q->run();
         attempt = db.last_insert_rowid();
       }
       {
         auto q = db.use(
-            "INSERT INTO result(key, result, attempt, created) VALUES (?, ?, ?, ?) ON CONFLICT(key) DO "
-            "UPDATE SET "
-            "result = excluded.result, attempt = excluded.attempt, created = excluded.created");
+            "INSERT INTO result(key, result, attempt, created, inputs) VALUES (?1, ?2, ?3, ?4, "
+            "(SELECT inputs FROM attempt WHERE id = ?3)) ON CONFLICT(key) DO UPDATE SET result = "
+            "excluded.result, attempt = excluded.attempt, created = excluded.created, inputs = "
+            "excluded.inputs");
         q->bind(1, t.key).bind(2, c.result_json).bind(3, attempt).bind(4, now);
         q->run();
       }

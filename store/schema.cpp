@@ -85,6 +85,12 @@ CREATE TABLE typed_view (
   doc        TEXT NOT NULL
 ) STRICT;
 )sql",
+      // 2: the inputs a result was computed from when they are not all of those its key names (a fan-in
+      // that ran with failed inputs, or anything downstream of such a result). NULL = complete.
+      R"sql(
+ALTER TABLE attempt ADD COLUMN inputs TEXT CHECK (inputs IS NULL OR json_valid(inputs));
+ALTER TABLE result ADD COLUMN inputs TEXT CHECK (inputs IS NULL OR json_valid(inputs));
+)sql",
   };
   return steps;
 }

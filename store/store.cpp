@@ -221,8 +221,8 @@ std::int64_t Store::begin_attempt(const std::string& key, const AttemptInfo& inf
   impl_->require_coordinator("begin_attempt");
   auto& db = *impl_->db;
   auto q = db.use(
-      "INSERT INTO attempt(key, executor, host, job_id, start, status, dpiflow_version, stage_version) "
-      "VALUES (?, ?, ?, ?, ?, 'running', ?, ?)");
+      "INSERT INTO attempt(key, executor, host, job_id, start, status, dpiflow_version, stage_version, "
+      "inputs) VALUES (?, ?, ?, ?, ?, 'running', ?, ?, ?)");
   q->bind(1, key)
       .bind(2, info.executor)
       .bind(3, info.host)
@@ -230,6 +230,10 @@ std::int64_t Store::begin_attempt(const std::string& key, const AttemptInfo& inf
       .bind(5, info.start_unix > 0 ? info.start_unix : now_unix())
       .bind(6, info.dpiflow_version)
       .bind(7, info.stage_version);
+  if (info.inputs.empty())
+    q->bind_null(8);
+  else
+    q->bind(8, info.inputs);
   try {
     q->run();
   } catch (const StoreError& e) {
@@ -309,9 +313,9 @@ std::optional<StoredResult> Store::load(const std::string& key) {
   StoredResult out;
   {
     auto q = db.use(
-        "SELECT task.stage, task.version, task.params, result.result, artefact.path FROM result "
-        "JOIN task ON task.key = result.key LEFT JOIN artefact ON artefact.key = result.key WHERE result.key "
-        "= ?");
+        "SELECT task.stage, task.version, task.params, result.result, artefact.path, result.attempt, "
+        "result.inputs FROM result JOIN task ON task.key = result.key LEFT JOIN artefact ON artefact.key = "
+        "result.key WHERE result.key = ?");
     q->bind(1, key);
     if (!q->step()) return std::nullopt;
     out.key = key;
@@ -320,6 +324,8 @@ std::optional<StoredResult> Store::load(const std::string& key) {
     out.params = Json::parse(q->text(2));
     out.result = Json::parse(q->text(3));
     if (!q->is_null(4)) out.artefact_dir = (fs::path(artefact_root()) / q->text(4)).string();
+    if (!q->is_null(5)) out.attempt = q->integer(5);
+    if (!q->is_null(6)) out.inputs = q->text(6);
   }
   auto it = impl_->by_stage.find(out.stage);
   if (it != impl_->by_stage.end()) {
@@ -417,6 +423,35 @@ std::vector<StoredResult> Store::tasks_of_stage(const std::string& stage, bool w
     }
     out.push_back(std::move(r));
   }
+  return out;
+}
+
+std::unordered_map<std::string, ResultIdentity> Store::result_identities(
+    const std::vector<std::string>& keys) {
+  auto& db = *impl_->db;
+  std::unordered_map<std::string, ResultIdentity> out;
+  auto q = db.use("SELECT attempt, inputs FROM result WHERE key = ?");
+  for (const auto& k : keys) {
+    q->bind(1, k);
+    if (q->step()) {
+      ResultIdentity id;
+      if (!q->is_null(0)) id.attempt = q->integer(0);
+      if (!q->is_null(1)) id.inputs = q->text(1);
+      out.emplace(k, std::move(id));
+    }
+    q->reset();
+  }
+  return out;
+}
+
+std::unordered_map<std::string, std::string> Store::partial_results(const std::vector<std::string>& keys) {
+  // Partial results are rare: one scan of them, then the filter.
+  std::unordered_map<std::string, std::string> all, out;
+  auto q = impl_->db->use("SELECT key, inputs FROM result WHERE inputs IS NOT NULL");
+  while (q->step()) all.emplace(q->text(0), q->text(1));
+  if (all.empty()) return out;
+  for (const auto& k : keys)
+    if (auto it = all.find(k); it != all.end()) out.emplace(k, it->second);
   return out;
 }
 

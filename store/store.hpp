@@ -13,6 +13,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
@@ -52,6 +53,10 @@ struct AttemptInfo {
   std::string dpiflow_version;
   std::string stage_version;
   std::vector<std::string> warnings;
+  // The upstream results the attempt was given, when they are not the complete set its key names: JSON
+  // {"of": N, "used": ["KEY@ATTEMPT", ...]} (docs/canonical-form.md, "Partial results"). "" = every declared
+  // input, each itself complete. Written by begin_attempt; ingest copies it to the result.
+  std::string inputs;
 };
 
 struct FinishedTask {
@@ -74,6 +79,16 @@ struct StoredResult {
   Json result;
   std::map<std::string, Rows> tables;
   std::string artefact_dir;  // "" if none
+  std::int64_t attempt = 0;  // the attempt that produced the result (0 if unknown)
+  std::string inputs;        // "" = computed from its complete inputs; else AttemptInfo::inputs
+};
+
+// Which result a key holds: the attempt that produced it and, for a partial result, the inputs it was
+// computed from (AttemptInfo::inputs; "" = complete).
+struct ResultIdentity {
+  std::int64_t attempt = 0;
+  std::string inputs;
+  bool partial() const { return !inputs.empty(); }
 };
 
 // Per stage, a partition of its tasks: total = done + cached + running + failed + pending (docs/cli.md).
@@ -117,7 +132,7 @@ class Store {
   // ---- coordinator ---------------------------------------------------------------------------------------
   // Campaign row, task rows (insert if new), campaign membership and task_input edges: one transaction.
   void register_campaign(const Workflow& wf);
-  // Which of `keys` have a stored result (a cache hit).
+  // Which of `keys` have a stored result (a cache hit, unless the result is partial).
   std::unordered_set<std::string> done_keys(const std::vector<std::string>& keys);
   std::int64_t begin_attempt(const std::string& key, const AttemptInfo& info);
   // The same for many tasks in one transaction (one commit instead of one per task); ids in input order.
@@ -135,7 +150,11 @@ class Store {
   std::vector<LostAttempt> close_lost_attempts();
 
   // ---- reading (both modes) ------------------------------------------------------------------------------
-  std::optional<StoredResult> load(const std::string& key);      // nullopt if no result
+  std::optional<StoredResult> load(const std::string& key);  // nullopt if no result
+  // The stored results among `keys` (keys without a result are absent).
+  std::unordered_map<std::string, ResultIdentity> result_identities(const std::vector<std::string>& keys);
+  // The partial results among `keys`: key -> the inputs it was computed from (ResultIdentity::inputs).
+  std::unordered_map<std::string, std::string> partial_results(const std::vector<std::string>& keys);
   std::vector<StageCounts> status(const std::string& campaign);  // "" = all campaigns
   // Median wall seconds of ok attempts of a stage (for `plan` estimates); nullopt if none.
   std::optional<double> median_wall_s(const std::string& stage);

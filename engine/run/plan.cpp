@@ -5,6 +5,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "engine/run/partial_inputs.hpp"
 #include "engine/run/progress.hpp"
 
 namespace dpiflow::run {
@@ -58,6 +59,7 @@ struct StageCache {
   bool loaded = false;
   std::vector<store::StoredResult> tasks;
   std::vector<Flat> flats;
+  std::unordered_set<std::string> keys;  // of `tasks`
 };
 
 }  // namespace
@@ -73,6 +75,7 @@ Plan make_plan(const Workflow& wf, PlanSource& src, const PlanOptions& opt) {
   keys.reserve(n);
   for (const auto& t : wf.tasks) keys.push_back(t.key);
   const auto done = src.done_keys(keys);
+  const auto partial = src.partial_results(keys);
 
   std::unordered_map<std::string, std::size_t> name_idx;
   auto name_of = [&](const TaskSpec& t) -> PlanName& {
@@ -104,7 +107,7 @@ Plan make_plan(const Workflow& wf, PlanSource& src, const PlanOptions& opt) {
       if (it != wf.index.end() && forced[it->second]) f = true;
     }
     forced[i] = f;
-    runs[i] = f || !done.count(t.key);
+    runs[i] = f || !done.count(t.key) || partial.count(t.key);
   }
 
   std::unordered_map<std::string, StageCache> cache;
@@ -127,14 +130,23 @@ Plan make_plan(const Workflow& wf, PlanSource& src, const PlanOptions& opt) {
       shortr = opt.rerun.count(t.stage) || opt.rerun.count(t.name) ? "forced by --rerun"
                                                                    : "an upstream task is rerun (--rerun)";
       pt.reason = shortr;
+    } else if (auto part = partial.find(t.key); part != partial.end()) {
+      shortr = "partial result (" + describe_partial(part->second) +
+               "): recomputed if its inputs differ now, else reused";
+      pt.reason = shortr;
     } else {
       auto& sc = cache[t.stage];
       if (!sc.loaded) {
         sc.tasks = src.tasks_of_stage(t.stage);
-        for (const auto& s : sc.tasks) sc.flats.push_back(flat(s.params));
+        for (const auto& s : sc.tasks) {
+          sc.flats.push_back(flat(s.params));
+          sc.keys.insert(s.key);
+        }
         sc.loaded = true;
       }
-      if (sc.tasks.empty()) {
+      if (sc.keys.count(t.key)) {
+        shortr = pt.reason = "no result yet (its earlier attempts failed or were cut short)";
+      } else if (sc.tasks.empty()) {
         shortr = pt.reason = "no cached task of this stage";
       } else if (!opt.verbose && ++examined[t.name] * sc.tasks.size() > opt.max_comparisons) {
         shortr = pt.reason = "not examined (many tasks: use --verbose)";

@@ -6,6 +6,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
@@ -21,6 +22,10 @@ class PlanSource {
   virtual std::unordered_set<std::string> done_keys(const std::vector<std::string>& keys) = 0;
   virtual std::vector<store::StoredResult> tasks_of_stage(const std::string& stage) = 0;
   virtual std::optional<double> median_wall_s(const std::string& stage) = 0;
+  // The partial results among `keys` (key -> inputs record, docs/canonical-form.md); none by default.
+  virtual std::unordered_map<std::string, std::string> partial_results(const std::vector<std::string>&) {
+    return {};
+  }
 };
 
 struct PlanOptions {

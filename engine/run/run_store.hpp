@@ -3,6 +3,7 @@
 #pragma once
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <unordered_set>
 #include <utility>
 #include <vector>
@@ -29,6 +30,21 @@ class RunStore {
   virtual void ingest(std::vector<store::FinishedTask>& batch) = 0;
   virtual std::vector<store::LostAttempt> close_lost_attempts() = 0;
   virtual std::optional<store::StoredResult> load(const std::string& key) = 0;
+  // The stored results among `keys`: the attempt that produced each, and its inputs if it is partial.
+  virtual std::unordered_map<std::string, store::ResultIdentity> result_identities(
+      const std::vector<std::string>& keys) {
+    std::unordered_map<std::string, store::ResultIdentity> out;
+    for (const auto& k : keys)
+      if (auto r = load(k)) out.emplace(k, store::ResultIdentity{r->attempt, r->inputs});
+    return out;
+  }
+  // The partial results among `keys`: key -> the inputs it was computed from.
+  virtual std::unordered_map<std::string, std::string> partial_results(const std::vector<std::string>& keys) {
+    std::unordered_map<std::string, std::string> out;
+    for (auto& [k, id] : result_identities(keys))
+      if (id.partial()) out.emplace(k, id.inputs);
+    return out;
+  }
   // Median wall seconds of the stage's ok attempts (the progress line's ETA); nullopt if unknown.
   virtual std::optional<double> median_wall_s(const std::string& /*stage*/) { return std::nullopt; }
 };

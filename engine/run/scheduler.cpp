@@ -17,6 +17,7 @@
 
 #include "engine/core/version.hpp"
 #include "engine/run/documents.hpp"
+#include "engine/run/partial_inputs.hpp"
 #include "engine/run/signals.hpp"
 
 namespace dpiflow::run {
@@ -176,6 +177,10 @@ RunSummary Scheduler::run() {
   keys.reserve(n);
   for (const auto& t : wf_.tasks) keys.push_back(t.key);
   const auto done = store_.done_keys(keys);
+  // Partial results (docs/canonical-form.md): reused only if the task's inputs are the same when it is ready.
+  const auto partial = store_.partial_results(keys);
+  std::vector<std::string> provisional(n);  // a stored partial result's inputs, until the task is ready
+  std::vector<std::string> given(n);        // the inputs record of the task's running attempt
 
   // Executors, by index.
   std::vector<std::string> exec_names;
@@ -275,7 +280,31 @@ RunSummary Scheduler::run() {
     if (t.min_inputs < 0) return 0;
     return std::max<std::int32_t>(0, std::int32_t(t.upstream.size()) - t.min_inputs);
   };
+  // The inputs record of task i if it started now (partial_inputs: "" = complete).
+  auto inputs_now = [&](std::uint32_t i) {
+    const auto& t = wf_.tasks[i];
+    std::vector<std::string> usable;
+    for (std::size_t u = 0; u < t.upstream.size(); ++u) {
+      const auto j = up_idx[i][u];
+      if (j == UINT32_MAX || (state[j].st != St::Failed && state[j].st != St::Skipped))
+        usable.push_back(t.upstream[u]);
+    }
+    return partial_inputs(t.upstream, store_.result_identities(usable));
+  };
+  std::vector<std::uint32_t> reused_now;  // partial results found valid: their dependents to release
   auto make_ready = [&](std::uint32_t i) {
+    if (!provisional[i].empty()) {
+      const bool same = inputs_now(i) == provisional[i];
+      provisional[i].clear();
+      if (same) {
+        state[i].st = St::Cached;
+        ++n_cached;
+        settled(i);
+        ++summary.names[task_name[i]].cached;
+        reused_now.push_back(i);
+        return;
+      }
+    }
     if (state[i].exec == kNoExec) {
       state[i].st = St::Failed;
       ++n_failed;
@@ -319,16 +348,27 @@ RunSummary Scheduler::run() {
       if (state[d].st == St::Waiting && --state[d].waiting == 0) make_ready(d);
     }
   };
+  auto release_reused = [&]() {  // iterative: a chain of reused results must not recurse
+    while (!reused_now.empty()) {
+      const auto u = reused_now.back();
+      reused_now.pop_back();
+      release(u);
+    }
+  };
 
   std::set<std::string> to_run_stages;
   for (std::size_t i = 0; i < n; ++i) {
     auto& nm = summary.names[task_name[i]];
     ++nm.total;
     if (done.count(wf_.tasks[i].key) && !forced[i]) {
-      state[i].st = St::Cached;
-      ++n_cached;
-      ++nm.cached;
-      continue;
+      auto p = partial.find(wf_.tasks[i].key);
+      if (p == partial.end()) {
+        state[i].st = St::Cached;
+        ++n_cached;
+        ++nm.cached;
+        continue;
+      }
+      provisional[i] = p->second;  // waits for its inputs like a task to run; reused if they are the same
     }
     progress.expect(wf_.tasks[i].stage);
     to_run_stages.insert(wf_.tasks[i].stage);
@@ -358,6 +398,7 @@ RunSummary Scheduler::run() {
   for (const auto& st : to_run_stages)  // the ETA's estimate for a stage until this run finishes one of it
     if (auto m = store_.median_wall_s(st)) progress.prior(st, *m);
   propagate();
+  release_reused();
 
   // ---- 4. run ---------------------------------------------------------------------------------------------
   auto counts = [&]() {
@@ -489,6 +530,7 @@ RunSummary Scheduler::run() {
         state[i].start_unix = now_unix();
         store::AttemptInfo info = base_info(i, store::AttemptStatus::Running);
         info.end_unix = 0;
+        info.inputs = given[i] = inputs_now(i);
         starts.emplace_back(wf_.tasks[i].key, std::move(info));
         jobs.push_back(build_job(i));
         idx.push_back(i);
@@ -531,6 +573,13 @@ RunSummary Scheduler::run() {
       ft.info.cpu_s = ev.cpu_s;
       ft.info.peak_rss_mb = ev.peak_rss_mb;
       ft.info.warnings = ev.warnings;
+      ft.info.inputs = given[i];
+      if (!given[i].empty()) {
+        const std::string w = "partial result: " + describe_partial(given[i]) +
+                              "; the next run recomputes it once its inputs are complete";
+        ft.info.warnings.push_back(w);
+        spdlog::warn("task {} {}: {}", t.name, t.key.substr(0, 12), w);
+      }
       ft.output = std::move(*ev.output);
       ft.artefact_src = dir_has_files(ev.artefact_dir) ? ev.artefact_dir : "";
       progress.task_wall(t.stage, ev.wall_s);
@@ -569,13 +618,14 @@ RunSummary Scheduler::run() {
 
   for (;;) {
     if (stop_requested()) break;
+    release_reused();
     submit_ready();
     bool any_ready = false;
     for (auto& r : ready) any_ready |= !r.empty();
     if (n_running == 0 && !any_ready) {
       flush();
       for (auto& r : ready) any_ready |= !r.empty();
-      if (!any_ready) break;
+      if (!any_ready && reused_now.empty()) break;
       continue;
     }
     // Wait for events: never longer than until the batch must be flushed.

@@ -25,6 +25,14 @@ class SqliteRunStore : public RunStore {
   void ingest(std::vector<store::FinishedTask>& batch) override { s_.ingest(batch); }
   std::vector<store::LostAttempt> close_lost_attempts() override { return s_.close_lost_attempts(); }
   std::optional<store::StoredResult> load(const std::string& key) override { return s_.load(key); }
+  std::unordered_map<std::string, store::ResultIdentity> result_identities(
+      const std::vector<std::string>& keys) override {
+    return s_.result_identities(keys);
+  }
+  std::unordered_map<std::string, std::string> partial_results(
+      const std::vector<std::string>& keys) override {
+    return s_.partial_results(keys);
+  }
   std::optional<double> median_wall_s(const std::string& stage) override { return s_.median_wall_s(stage); }
 
  private:

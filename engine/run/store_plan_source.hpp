@@ -14,6 +14,10 @@ class StorePlanSource : public PlanSource {
   std::vector<store::StoredResult> tasks_of_stage(const std::string& stage) override {
     return s_ ? s_->tasks_of_stage(stage, false) : std::vector<store::StoredResult>{};
   }
+  std::unordered_map<std::string, std::string> partial_results(
+      const std::vector<std::string>& keys) override {
+    return s_ ? s_->partial_results(keys) : std::unordered_map<std::string, std::string>{};
+  }
   std::optional<double> median_wall_s(const std::string& stage) override {
     return s_ ? s_->median_wall_s(stage) : std::nullopt;
   }

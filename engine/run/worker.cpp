@@ -1,12 +1,14 @@
 #include "engine/run/worker.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -66,6 +68,21 @@ bool write_line(int fd, const std::string& s) {
     n -= std::size_t(w);
   }
   return true;
+}
+
+// Fault injection for the tests (docs/running.md): with DPIFLOW_FAULT_KILL_WORKER=STAGE:MARKER, the first
+// worker handed a task of STAGE (the one that creates the file MARKER) kills itself with SIGKILL, as the
+// kernel's OOM killer or a user would; every later task runs normally.
+void inject_fault(const std::string& stage) {
+  const char* spec = std::getenv("DPIFLOW_FAULT_KILL_WORKER");
+  if (!spec) return;
+  const std::string s = spec;
+  const auto colon = s.find(':');
+  if (colon == std::string::npos || s.compare(0, colon, stage) != 0) return;
+  const int fd = ::open(s.c_str() + colon + 1, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) return;
+  ::close(fd);
+  ::kill(::getpid(), SIGKILL);
 }
 
 }  // namespace
@@ -156,6 +173,7 @@ int worker_main(int in_fd, int out_fd, const StageRegistry& registry) {
       const StageSpec* spec = registry.find(doc.at("stage").get<std::string>());
       if (!spec)
         throw StageError("this dpiflow build has no stage '" + doc.at("stage").get<std::string>() + "'");
+      inject_fault(spec->name);
       StageInput in = input_from_json(std::move(doc));
       r = run_stage_attempt(*spec, in, r.attempt);
     } catch (const StageError& e) {

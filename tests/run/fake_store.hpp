@@ -43,6 +43,8 @@ class FakeStore : public run::RunStore {
       r.key = t.key;
       r.result = t.output.result;
       r.tables = t.output.tables;
+      r.attempt = t.attempt;
+      r.inputs = attempts.at(std::size_t(t.attempt - 1)).info.inputs;  // as begin_attempt recorded it
       results[t.key] = r;
       attempts.at(std::size_t(t.attempt - 1)).info = t.info;
       attempts.at(std::size_t(t.attempt - 1)).info.status = store::AttemptStatus::Ok;

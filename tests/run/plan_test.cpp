@@ -15,7 +15,7 @@ struct FakeSource : run::PlanSource {
     std::unordered_set<std::string> out;
     for (const auto& k : keys)
       for (const auto& s : stored)
-        if (s.key == k) out.insert(k);
+        if (s.key == k && !without_result.count(k)) out.insert(k);
     return out;
   }
   std::vector<store::StoredResult> tasks_of_stage(const std::string& stage) override {
@@ -26,6 +26,11 @@ struct FakeSource : run::PlanSource {
     return out;
   }
   std::optional<double> median_wall_s(const std::string&) override { return median; }
+  std::unordered_map<std::string, std::string> partial;
+  std::unordered_set<std::string> without_result;  // registered tasks whose attempts failed
+  std::unordered_map<std::string, std::string> partial_results(const std::vector<std::string>&) override {
+    return partial;
+  }
   void add(const TaskSpec& t) {
     store::StoredResult r;
     r.key = t.key;
@@ -35,6 +40,29 @@ struct FakeSource : run::PlanSource {
     stored.push_back(r);
   }
 };
+
+TEST(Plan, APartialResultIsToRunAndSaysWhy) {
+  WfBuilder b;
+  auto a1 = b.add("a", "noop", noop(1));
+  auto a2 = b.add("a", "noop", noop(2));
+  auto g = b.add("g", "noop", noop(0), {a1, a2}, {}, 1);
+  FakeSource src;
+  for (const auto& t : b.wf.tasks) src.add(t);
+  src.partial[g] = R"({"of":2,"used":["x@1"]})";
+  auto plan = run::make_plan(b.wf, src, {});
+  EXPECT_EQ(plan.cached, 2u);
+  EXPECT_EQ(plan.to_run, 1u);
+  const auto text = plan.format(false);
+  EXPECT_NE(text.find("1 to run: partial result (computed from 1 of 2 inputs, the others failed or have no "
+                      "result): recomputed if its inputs differ now, else reused"),
+            std::string::npos)
+      << text;
+  src.without_result.insert(a2);
+  const auto again = run::make_plan(b.wf, src, {}).format(false);
+  EXPECT_NE(again.find("1 to run: no result yet (its earlier attempts failed or were cut short)"),
+            std::string::npos)
+      << again;
+}
 
 TEST(Plan, DiffPathsOfNestedDocuments) {
   Json a{{"carrier", {{"diameter", 1e-4}, {"density", 1500}}}, {"angles", {1, 2, 3}}, {"v", 5}};

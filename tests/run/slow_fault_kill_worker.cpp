@@ -1,0 +1,167 @@
+// Fault injection in the workers: a small campaign of every real stage (impact -> surface fan-in -> inhaler
+// -> dispersion) has one worker SIGKILLed in one stage at a time (DPIFLOW_FAULT_KILL_WORKER,
+// docs/running.md), is run again, and must then hold exactly the tables of an uninterrupted run, column by
+// column. A killed impact makes the surface fit on 8 of its 9 impacts (min_inputs): the partial result must
+// be recomputed by the resume, and so must everything computed from it.
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <algorithm>
+#include <map>
+
+#include "../cli/cli_util.hpp"
+
+namespace dpiflow::testing {
+namespace {
+
+const char* kCampaign = R"(campaign: faults
+store: faults.sqlite
+tasks:
+  impact:
+    stage: impact
+    params:
+      carrier: {material: lactose, diameter: 100 um}
+      drug: {material: mannitol, diameter: 2 um}
+      drug_fraction_scale: 0.05
+      stiffness: reduced
+    sweep:
+      velocity: [2 m/s, 8 m/s, 16 m/s]
+      angle: [15 deg, 45 deg, 90 deg]
+  surface:
+    stage: surface
+    needs: impact
+    group_by: carrier.diameter
+    min_inputs: 8
+  inhaler:
+    stage: inhaler
+    params:
+      carrier: {count: 40, diameter: 100 um}
+      inlet_velocity: 40 m/s
+      end_time: 0.3 s
+  dispersion:
+    stage: dispersion
+    needs: [inhaler, surface]
+    match: carrier.diameter
+)";
+
+// Columns that differ between two runs of the same task by nature: what an attempt cost.
+bool is_cost_column(const std::string& c) {
+  return c == "wall_s" || c == "cpu_s" || c == "peak_rss_mb";
+}
+
+std::vector<std::string> lines(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  for (std::string l; std::getline(in, l);) {
+    if (!l.empty() && l.back() == '\r') l.pop_back();  // CSV lines end in CRLF (RFC 4180)
+    if (!l.empty()) out.push_back(l);
+  }
+  return out;
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) out.push_back(cell);
+  return out;
+}
+
+// Every view of the store: view -> column -> its cells, rows sorted by the whole row without cost columns.
+using Tables = std::map<std::string, std::map<std::string, std::vector<std::string>>>;
+
+Tables final_tables(const std::string& wf) {
+  Tables out;
+  auto store = std::filesystem::path(wf).parent_path() / "faults.sqlite";
+  auto views = dpiflow(
+      {"sql", "--store", store.string(), "SELECT name FROM typed_view ORDER BY name", "--format", "csv"});
+  EXPECT_EQ(views.code, 0) << views.err;
+  auto names = lines(views.out);
+  EXPECT_GT(names.size(), 4u) << views.out;
+  for (std::size_t v = 1; v < names.size(); ++v) {
+    auto q = dpiflow({"query", names[v], "-w", wf, "--format", "csv"});
+    EXPECT_EQ(q.code, 0) << names[v] << ": " << q.err;
+    auto rows = lines(q.out);
+    if (rows.empty()) continue;
+    const auto header = split(rows[0]);
+    std::vector<std::string> kept;  // each row without its cost columns
+    for (std::size_t r = 1; r < rows.size(); ++r) {
+      auto cells = split(rows[r]);
+      std::string k;
+      for (std::size_t c = 0; c < header.size() && c < cells.size(); ++c)
+        if (!is_cost_column(header[c])) k += cells[c] + ",";
+      kept.push_back(k);
+    }
+    std::sort(kept.begin(), kept.end());
+    auto& table = out[names[v]];
+    for (const auto& row : kept) {
+      auto cells = split(row);
+      std::size_t c = 0;
+      for (const auto& h : header)
+        if (!is_cost_column(h)) table[h].push_back(c < cells.size() ? cells[c++] : "");
+    }
+  }
+  return out;
+}
+
+void expect_same_tables(const Tables& want, const Tables& got, const std::string& what) {
+  ASSERT_EQ(want.size(), got.size()) << what;
+  for (const auto& [view, cols] : want) {
+    ASSERT_TRUE(got.count(view)) << what << ": view " << view << " missing";
+    for (const auto& [col, cells] : cols) {
+      ASSERT_TRUE(got.at(view).count(col)) << what << ": " << view << "." << col << " missing";
+      EXPECT_EQ(cells, got.at(view).at(col)) << what << ": " << view << "." << col << " differs";
+    }
+  }
+}
+
+std::string sql(const std::string& wf, const std::string& query) {
+  auto store = std::filesystem::path(wf).parent_path() / "faults.sqlite";
+  auto r = dpiflow({"sql", "--store", store.string(), query, "--format", "csv"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  auto l = lines(r.out);
+  return l.size() > 1 ? l[1] : "";
+}
+
+TEST(FaultKillWorker, EveryStageResumesToTheTablesOfAnUninterruptedRun) {
+  CampaignDir ref;
+  const auto ref_wf = ref.file("wf.yaml", kCampaign);
+  auto r0 = dpiflow({"run", ref_wf, "-j", "2", "-q"});
+  ASSERT_EQ(r0.code, 0) << r0.out << r0.err;
+  const Tables want = final_tables(ref_wf);
+  ASSERT_TRUE(want.count("dispersion"));
+
+  for (const std::string stage : {"coating", "impact", "surface", "inhaler", "dispersion"}) {
+    SCOPED_TRACE("worker killed in stage " + stage);
+    CampaignDir d;
+    const auto wf = d.file("wf.yaml", kCampaign);
+    ::setenv("DPIFLOW_FAULT_KILL_WORKER", (stage + ":" + d.path + "/killed").c_str(), 1);
+    auto r1 = dpiflow({"run", wf, "-j", "2", "-q"});
+    ::unsetenv("DPIFLOW_FAULT_KILL_WORKER");
+    ASSERT_TRUE(std::filesystem::exists(d.path + "/killed"))
+        << "no worker of stage " << stage << " was killed";
+    EXPECT_EQ(r1.code, 1) << r1.out << r1.err;
+    EXPECT_EQ(sql(wf, "SELECT count(*) FROM attempt JOIN task USING (key) WHERE task.stage = '" + stage +
+                          "' AND attempt.status = 'failed' AND attempt.error LIKE '%SIGKILL%'"),
+              "1");
+    if (stage == "impact") {  // the surface ran on 8 of 9 impacts: recorded as partial, so is the dispersion
+      EXPECT_EQ(sql(wf, "SELECT count(*) FROM result WHERE inputs IS NOT NULL"), "2");
+    }
+
+    auto r2 = dpiflow({"run", wf, "-j", "2", "-q"});
+    ASSERT_EQ(r2.code, 0) << r2.out << r2.err;
+    expect_same_tables(want, final_tables(wf), "after a worker kill in " + stage + " and a resume");
+    EXPECT_EQ(sql(wf, "SELECT count(*) FROM result WHERE inputs IS NOT NULL"), "0");
+    EXPECT_EQ(sql(wf, "SELECT count(*) FROM attempt WHERE status = 'running'"), "0");
+    EXPECT_EQ(sql(wf, "PRAGMA integrity_check"), "ok");
+    // Nothing that was complete ran twice; only a partial result and what was computed from it did.
+    const std::string twice = stage == "impact" ? "2" : "0";
+    EXPECT_EQ(sql(wf,
+                  "SELECT count(*) FROM (SELECT key FROM attempt WHERE status = 'ok' GROUP BY key "
+                  "HAVING count(*) > 1)"),
+              twice);
+  }
+}
+
+}  // namespace
+}  // namespace dpiflow::testing
