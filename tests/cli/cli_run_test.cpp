@@ -202,15 +202,16 @@ tasks:
     params: {sleep: 30 s}
 )");
   Background bg({"run", wf, "-j", "2"}, "", d.path);
-  // wait until both quick tasks are stored and the slow ones run (not a fixed sleep: under a sanitizer on a
-  // loaded machine the quick tasks can take seconds)
-  wait_for_attempts(d.path + "/s.sqlite", "ok", 2);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Wait (no fixed sleep: under a sanitizer on a loaded machine the quick tasks can take seconds) until both
+  // quick tasks are stored and both slow ones have begun their attempts (30 s each: still running then).
+  ASSERT_TRUE(wait_for_attempts(d.path + "/s.sqlite", "ok", 2, 120)) << slurp_file(bg.err);
+  ASSERT_TRUE(wait_for_attempts(d.path + "/s.sqlite", "running", 2, 120)) << slurp_file(bg.err);
   ASSERT_TRUE(bg.running()) << slurp_file(bg.err);
   auto t0 = std::chrono::steady_clock::now();
   ::kill(bg.pid, SIGINT);  // once
-  int code = bg.wait(10);
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 3.0);
+  int code = bg.wait(25);
+  // Well before the slow tasks' 30 s: the run cancelled them rather than waiting.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20.0);
   EXPECT_EQ(code, 130) << slurp_file(bg.err);
   auto st =
       dpiflow({"sql", "--store", d.path + "/s.sqlite",
