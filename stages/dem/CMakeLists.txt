@@ -3,5 +3,3 @@
 file(GLOB_RECURSE DPIFLOW_DEM_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(dpiflow_dem STATIC ${DPIFLOW_DEM_SRC})
 target_link_libraries(dpiflow_dem PUBLIC dpiflow_core Eigen3::Eigen PRIVATE dpiflow_warnings)
-# The force loop is a template over the active effect combination; keep it optimised in every build type
-# except Debug.

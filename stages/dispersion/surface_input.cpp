@@ -8,8 +8,6 @@
 
 namespace dpiflow::dispersion {
 
-#ifdef DPIFLOW_DISPERSION_HAVE_SURFACE
-
 namespace {
 
 const char* const kResponses[] = {"fpf_loaded", "rpf_loaded", "dpf_loaded", "aerosol_fraction"};
@@ -34,10 +32,6 @@ DiameterInterpolation::Eval bind_set(std::shared_ptr<const surface::SurfaceSet> 
 }
 
 }  // namespace
-
-bool surface_evaluation_available() {
-  return true;
-}
 
 SurfaceRealisations read_surfaces(const std::vector<const UpstreamInput*>& ups, int draws,
                                   std::uint64_t seed) {
@@ -88,19 +82,4 @@ SurfaceRealisations read_surfaces(const std::vector<const UpstreamInput*>& ups, 
                       " redraws of the surfaces, each response shifted by Normal(0, rmse*sqrt(p/n))");
   return out;
 }
-
-#else
-
-bool surface_evaluation_available() {
-  return false;
-}
-
-SurfaceRealisations read_surfaces(const std::vector<const UpstreamInput*>&, int, std::uint64_t) {
-  throw StageError(
-      "dispersion: this build has no surface evaluation (stages/surface, the implementation of "
-      "stages/surface/surface_eval.hpp, was not built)");
-}
-
-#endif
-
 }  // namespace dpiflow::dispersion

@@ -16,9 +16,6 @@
 
 namespace dpiflow::dispersion {
 
-// True if this build has the surface evaluation library (stages/surface) linked in.
-bool surface_evaluation_available();
-
 SurfaceRealisations read_surfaces(const std::vector<const UpstreamInput*>& surfaces, int draws,
                                   std::uint64_t seed);
 

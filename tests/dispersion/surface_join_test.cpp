@@ -82,14 +82,7 @@ StageOutput run_stage(const std::vector<UpstreamInput>& ups, Json params = Json:
   return spec->run(in, ctx);
 }
 
-#define REQUIRE_SURFACE()                                                                                \
-  if (!surface_evaluation_available())                                                                   \
-  GTEST_SKIP()                                                                                           \
-      << "stages/surface (the SurfaceSet implementation) is not built in this tree, so the join cannot " \
-         "be run on real surface results"
-
 TEST(SurfaceJoin, ConstantSurfaceGivesTheClosedForm) {
-  REQUIRE_SURFACE();
   const int n = 9;
   const auto out = run_stage({inhaler_task(4, n, 6.0, 0.5), surface_task(constant_surface(100e-6))});
   const double r = 0.625;
@@ -100,7 +93,6 @@ TEST(SurfaceJoin, ConstantSurfaceGivesTheClosedForm) {
 }
 
 TEST(SurfaceJoin, DippingSurfaceNeverGivesNegativeFractions) {
-  REQUIRE_SURFACE();
   // velocities 0.5 .. 22.5 m/s and angles 5 .. 88.6 deg: inside and outside the 5-20 m/s, 15-90 deg domain
   const auto out = run_stage({inhaler_task(30, 400, 0.5, 1.0), surface_task(dipping_surface(100e-6))});
   const Rows& c = out.tables.at("dispersion_carrier");
@@ -121,7 +113,6 @@ TEST(SurfaceJoin, DippingSurfaceNeverGivesNegativeFractions) {
 }
 
 TEST(SurfaceJoin, InterpolatesBetweenTwoSurfaces) {
-  REQUIRE_SURFACE();
   Json small = constant_surface(70e-6), large = constant_surface(130e-6);
   small["surfaces"]["fpf_loaded"]["coefficients"]["a"] = 0.25;  // all aerosol fine at 70 um
   large["surfaces"]["fpf_loaded"]["coefficients"]["a"] = 0.0;   // none at 130 um
@@ -131,7 +122,6 @@ TEST(SurfaceJoin, InterpolatesBetweenTwoSurfaces) {
 }
 
 TEST(SurfaceJoin, StageOneScatterWidensTheIntervalWhenTheFitCarriesIt) {
-  REQUIRE_SURFACE();
   const auto inhaler = inhaler_task(200, 5, 6.0, 0.5);
   Json plain = dipping_surface(100e-6);
   const auto a = run_stage({inhaler, surface_task(plain)}, {{"bootstrap_samples", 400}});
@@ -155,7 +145,6 @@ TEST(SurfaceJoin, StageOneScatterWidensTheIntervalWhenTheFitCarriesIt) {
 }
 
 TEST(SurfaceJoin, MissingUpstreamsAreClearErrors) {
-  REQUIRE_SURFACE();
   EXPECT_THROW(run_stage({surface_task(constant_surface(1e-4))}), StageError);
   EXPECT_THROW(run_stage({inhaler_task(1, 1, 10, 0)}), StageError);
 }
