@@ -90,14 +90,14 @@ std::string describe(const std::string& text) {
 CoordinatorLock::CoordinatorLock(const std::string& lock_path, const std::string& store_path) {
   // O_CLOEXEC: worker processes started with exec() must not inherit (and so keep) the lock.
   fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw StoreError("cannot open lock file " + lock_path + ": " + std::strerror(errno));
+  if (fd_ < 0) throw StoreUnusable("cannot open lock file " + lock_path + ": " + std::strerror(errno));
   if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     int err = errno;
     std::string who = read_fd(fd_);
     ::close(fd_);
     fd_ = -1;
     if (err == EWOULDBLOCK) throw StoreBusy("store " + store_path + " is in use by " + describe(who));
-    throw StoreError("cannot lock " + lock_path + ": " + std::strerror(err));
+    throw StoreUnusable("cannot lock " + lock_path + ": " + std::strerror(err));
   }
   std::string text = "pid=" + std::to_string(getpid()) + "\nhost=" + hostname() + "\nsince=" + now_utc() +
                      "\ncommand=" + command_line() + "\n";

@@ -10,7 +10,8 @@ namespace dpiflow::store {
 
 class CoordinatorLock {
  public:
-  // Takes the lock at once or throws StoreBusy naming the holder (StoreError if the file cannot be opened).
+  // Takes the lock at once or throws StoreBusy naming the holder (StoreUnusable if the file cannot be opened
+  // or locked).
   // `store_path` is only used in the message.
   CoordinatorLock(const std::string& lock_path, const std::string& store_path);
   ~CoordinatorLock();

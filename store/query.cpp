@@ -127,13 +127,10 @@ WhereTerm parse_where(const std::string& expr) {
 
 // ---- Reader -----------------------------------------------------------------------------------------------
 Reader::Reader(const std::string& store_path) : path_(store_path) {
-  std::error_code ec;
-  if (!fs::exists(store_path, ec)) throw QueryError("no store at " + store_path);
   try {
-    db_ = std::make_unique<sql::Db>(store_path, SQLITE_OPEN_READONLY);
-    db_->exec("PRAGMA busy_timeout = 5000; PRAGMA query_only = 1");
-    if (db_->scalar("PRAGMA user_version") == 0)
-      throw QueryError("file " + store_path + " is not a dpiflow store (user_version 0)");
+    db_ = sql::open_reader(store_path);
+  } catch (const StoreUnusable&) {
+    throw;
   } catch (const StoreError& e) {
     throw QueryError(e.what());
   }

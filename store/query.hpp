@@ -1,6 +1,7 @@
 // Reading a store for users: filtered view queries, read-only SQL, a task's provenance, and the formats they
-// are written in (table, CSV, JSON). Every connection here is read-only (SQLITE_OPEN_READONLY + PRAGMA
-// query_only + an authorizer), so these work while a coordinator runs and can never change the store.
+// are written in (table, CSV, JSON). Every connection here cannot write (PRAGMA query_only, an authorizer and
+// sqlite3_stmt_readonly; see sql::open_reader), so these work while a coordinator runs and can never change
+// the store.
 #pragma once
 #include <cstdint>
 #include <iosfwd>
@@ -50,7 +51,8 @@ WhereTerm parse_where(const std::string& expr);
 
 class Reader {
  public:
-  // Throws QueryError if there is no store at `store_path` or it is not a dpiflow store.
+  // Throws QueryError if there is no store at `store_path`, StoreUnusable if it cannot be read (not a file,
+  // not a dpiflow store, a schema version other than this build's; see sql::open_reader).
   explicit Reader(const std::string& store_path);
   ~Reader();
   Reader(const Reader&) = delete;

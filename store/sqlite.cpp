@@ -1,6 +1,31 @@
 #include "store/sqlite.hpp"
 
 namespace dpiflow::store::sql {
+namespace {
+
+// Result codes that say the file or the file system cannot be used (not a bug of dpiflow's).
+bool environment_error(int rc) {
+  switch (rc & 0xff) {
+    case SQLITE_CANTOPEN:
+    case SQLITE_NOTADB:
+    case SQLITE_CORRUPT:
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_READONLY:
+    case SQLITE_PERM:
+    case SQLITE_NOLFS:
+      return true;
+    default:
+      return false;
+  }
+}
+
+[[noreturn]] void fail(int rc, const std::string& msg) {
+  if (environment_error(rc)) throw StoreUnusable(msg);
+  throw StoreError(msg);
+}
+
+}  // namespace
 
 bool is_identifier(std::string_view s) {
   if (s.empty() || s.size() > 128) return false;
@@ -26,7 +51,7 @@ Stmt::Stmt(sqlite3* db, std::string_view sql) : db_(db) {
   const char* tail = nullptr;
   int rc = sqlite3_prepare_v3(db, sql.data(), int(sql.size()), SQLITE_PREPARE_PERSISTENT, &stmt_, &tail);
   if (rc != SQLITE_OK)
-    throw StoreError("cannot prepare SQL (" + std::string(sqlite3_errmsg(db)) + "): " + std::string(sql));
+    fail(rc, "cannot prepare SQL (" + std::string(sqlite3_errmsg(db)) + "): " + std::string(sql));
   if (!stmt_) throw StoreError("empty SQL statement");
 }
 
@@ -63,7 +88,7 @@ bool Stmt::step() {
   const char* sqltext = sqlite3_sql(stmt_);
   sqlite3_reset(stmt_);
   if (rc == SQLITE_BUSY) throw StoreError("store is busy (another connection holds a write lock): " + msg);
-  throw StoreError(msg + " [in: " + std::string(sqltext ? sqltext : "?") + "]");
+  fail(rc, msg + " [in: " + std::string(sqltext ? sqltext : "?") + "]");
 }
 
 void Stmt::run() {
@@ -89,8 +114,8 @@ Db::Db(const std::string& path, int flags) : path_(path) {
     std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close_v2(db_);
     db_ = nullptr;
-    if (rc == SQLITE_CANTOPEN) throw StoreError("cannot open store " + path + ": " + msg);
-    throw StoreError("store " + path + ": " + msg);
+    if (rc == SQLITE_CANTOPEN) throw StoreUnusable("cannot open store " + path + ": " + msg);
+    fail(rc, "store " + path + ": " + msg);
   }
   sqlite3_extended_result_codes(db_, 1);
 }
@@ -106,7 +131,7 @@ void Db::exec(const std::string& sql) {
   if (rc != SQLITE_OK) {
     std::string msg = err ? err : sqlite3_errmsg(db_);
     sqlite3_free(err);
-    throw StoreError("store " + path_ + ": " + msg + " [in: " + sql.substr(0, 200) + "]");
+    fail(rc, "store " + path_ + ": " + msg + " [in: " + sql.substr(0, 200) + "]");
   }
 }
 

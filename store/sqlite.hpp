@@ -106,6 +106,11 @@ class Db {
   std::unordered_map<std::string, std::unique_ptr<Stmt>> cache_;
 };
 
+// An existing store for reading (store.cpp): Store::check_file, then a connection with PRAGMA query_only
+// (SQLite read-write, so that closing it last removes -wal and -shm) whose schema version must be this
+// build's. StoreError "no store at PATH" if missing, StoreUnusable for everything else it refuses.
+std::unique_ptr<Db> open_reader(const std::string& path);
+
 // BEGIN IMMEDIATE ... COMMIT; rolls back in the destructor unless committed.
 class Transaction {
  public:

@@ -2,8 +2,13 @@
 // Ingest lives in ingest.cpp, gc in gc.cpp.
 #include "store/store.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <unordered_map>
 
@@ -45,55 +50,151 @@ void Store::Impl::require_coordinator(const char* what) const {
 Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Store::~Store() = default;
 
+namespace {
+
+std::string errno_text() {
+  return std::strerror(errno);
+}
+
+// The user_version in bytes 60..63 (big-endian) of an SQLite file's header; StoreUnusable if the file does
+// not start with SQLite's magic string. In WAL mode the header can lag behind the WAL (it is rewritten at a
+// checkpoint), but versions only grow, so a newer version here is a newer store.
+std::int64_t header_version(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw StoreUnusable("cannot read store " + path + ": " + errno_text());
+  unsigned char h[100] = {};
+  const ssize_t n = ::pread(fd, h, sizeof h, 0);
+  ::close(fd);
+  if (n != ssize_t(sizeof h) || std::memcmp(h, "SQLite format 3", 16) != 0)
+    throw StoreUnusable("file " + path + " is not a dpiflow store (not an SQLite database)");
+  return (std::int64_t(h[60]) << 24) | (std::int64_t(h[61]) << 16) | (std::int64_t(h[62]) << 8) |
+         std::int64_t(h[63]);
+}
+
+std::string newer_than_build(const std::string& path, std::int64_t v) {
+  return "store " + path + " has schema version " + std::to_string(v) + ", newer than this dpiflow's (" +
+         std::to_string(schema_version()) + "): use a newer dpiflow";
+}
+
+// A coordinator creates the store's directory, the file, its lock, -wal, -shm, .artefacts and .spool: the
+// nearest existing ancestor of the file must be a directory it may write.
+void check_store_place(const std::string& path) {
+  std::error_code ec;
+  fs::path dir = fs::absolute(fs::path(path), ec).parent_path();
+  while (!dir.empty() && !fs::exists(dir, ec) && dir != dir.root_path()) dir = dir.parent_path();
+  if (!fs::is_directory(dir, ec))
+    throw StoreUnusable("cannot create store " + path + ": " + dir.string() + " is not a directory");
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    throw StoreUnusable("cannot create store " + path + " in " + dir.string() + ": " + errno_text());
+}
+
+void create_parent(const std::string& path) {
+  std::error_code ec;
+  auto parent = fs::path(path).parent_path();
+  if (!parent.empty()) fs::create_directories(parent, ec);
+  if (ec)
+    throw StoreUnusable("cannot create directory " + parent.string() + " for store " + path + ": " +
+                        ec.message());
+}
+
+// The version through SQLite (which sees a WAL the header does not): newer than the build's, or 0 in a file
+// that has tables, is not a store this build may use.
+void check_version(sql::Db& db, const std::string& path) {
+  const auto v = db.scalar("PRAGMA user_version");
+  if (v > schema_version()) throw StoreUnusable(newer_than_build(path, v));
+  if (v == 0 && db.scalar("SELECT count(*) FROM sqlite_schema") > 0)
+    throw StoreUnusable("file " + path + " is an SQLite database but not a dpiflow store (user_version 0)");
+}
+
+// A header that says version 0 belongs to a foreign SQLite file, or to a new store whose first coordinator
+// has not checkpointed yet: ask SQLite, with a connection that writes nothing.
+void peek_version(const std::string& path) {
+  sql::Db db(path, SQLITE_OPEN_READWRITE);
+  db.exec("PRAGMA query_only = 1; PRAGMA busy_timeout = 5000");
+  check_version(db, path);
+}
+
+void set_up_coordinator(sql::Db& db, const std::string& path) {
+  db.exec("PRAGMA busy_timeout = 5000");
+  check_version(db, path);  // before the switch to WAL, which would change a foreign file
+  {
+    auto q = db.prepare("PRAGMA journal_mode = WAL");
+    std::string jm = q->step() ? q->text(0) : "";
+    if (jm != "wal")
+      throw StoreUnusable("store " + path + ": cannot switch to WAL mode (journal_mode is '" + jm + "')");
+  }
+  // synchronous = NORMAL: in WAL mode a commit does not fsync (a machine crash may lose the last commits,
+  // never corrupt the file; lost tasks run again), only checkpoints do. A 16 MB page cache holds the
+  // indexes a 100,000-task campaign touches (task keys are random, so every batch touches most index
+  // pages), and a checkpoint every 4,000 WAL pages (16 MB) instead of 1,000 halves the fsyncs of a large
+  // run.
+  db.exec(
+      "PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON; PRAGMA cache_size = -16000; "
+      "PRAGMA wal_autocheckpoint = 4000");
+}
+
+}  // namespace
+
+void Store::check_file(const std::string& path, Mode mode) {
+  std::error_code ec;
+  const auto st = fs::status(path, ec);
+  if (!fs::exists(st)) {
+    if (mode == Mode::ReadOnly) throw StoreError("no store at " + path);
+    check_store_place(path);
+    return;
+  }
+  if (fs::is_directory(st)) throw StoreUnusable("store " + path + " is a directory, not a store file");
+  if (!fs::is_regular_file(st)) throw StoreUnusable("store " + path + " is not a regular file");
+  if (mode == Mode::Coordinator && ::access(path.c_str(), R_OK | W_OK) != 0)
+    throw StoreUnusable("cannot write store " + path + ": " + errno_text());
+  if (fs::file_size(path, ec) == 0 && !ec) {
+    if (mode == Mode::ReadOnly) throw StoreUnusable("file " + path + " is empty, not a dpiflow store");
+    return;  // a coordinator migrates an empty file like a missing one
+  }
+  const auto v = header_version(path);
+  if (v > schema_version()) throw StoreUnusable(newer_than_build(path, v));
+  if (v == 0) peek_version(path);
+}
+
+namespace sql {
+std::unique_ptr<Db> open_reader(const std::string& path) {
+  Store::check_file(path, Store::Mode::ReadOnly);
+  // Read-write at the SQLite level (read-only if the file is), but never writing: query_only here, and the
+  // callers never write. A WAL database opened SQLITE_OPEN_READONLY leaves -wal and -shm behind when it
+  // closes; a read-write connection that closes last removes them, so reading leaves the directory as it was.
+  auto db = std::make_unique<Db>(path, SQLITE_OPEN_READWRITE);
+  db->exec("PRAGMA query_only = 1; PRAGMA busy_timeout = 5000");
+  check_version(*db, path);
+  const auto v = db->scalar("PRAGMA user_version");
+  const auto want = std::int64_t(schema_version());
+  if (v == 0) throw StoreUnusable("file " + path + " is an SQLite database but not a dpiflow store");
+  if (v < want)
+    throw StoreUnusable("store " + path + " has schema version " + std::to_string(v) +
+                        ", older than this dpiflow's (" + std::to_string(want) +
+                        "); a coordinator command (dpiflow run, dpiflow gc) migrates it");
+  return db;
+}
+}  // namespace sql
+
 std::unique_ptr<Store> Store::open(const std::string& path, Mode mode, const StageRegistry* registry) {
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   impl->mode = mode;
   impl->registry = registry;
   if (mode == Mode::Coordinator) {
-    std::error_code ec;
-    auto parent = fs::path(path).parent_path();
-    if (!parent.empty()) fs::create_directories(parent, ec);
-    if (ec)
-      throw StoreError("cannot create directory " + parent.string() + " for store " + path + ": " +
-                       ec.message());
+    check_file(path, mode);  // before anything is created next to it
+    create_parent(path);
     impl->lock = std::make_unique<CoordinatorLock>(path + ".lock", path);
     impl->db = std::make_unique<sql::Db>(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
     auto& db = *impl->db;
-    db.exec("PRAGMA busy_timeout = 5000");
-    {
-      auto q = db.prepare("PRAGMA journal_mode = WAL");
-      std::string jm = q->step() ? q->text(0) : "";
-      if (jm != "wal")
-        throw StoreError("store " + path + ": cannot switch to WAL mode (journal_mode is '" + jm + "')");
-    }
-    // synchronous = NORMAL: in WAL mode a commit does not fsync (a machine crash may lose the last commits,
-    // never corrupt the file; lost tasks run again), only checkpoints do. A 16 MB page cache holds the
-    // indexes a 100,000-task campaign touches (task keys are random, so every batch touches most index
-    // pages), and a checkpoint every 4,000 WAL pages (16 MB) instead of 1,000 halves the fsyncs of a large
-    // run.
-    db.exec(
-        "PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON; PRAGMA cache_size = -16000; "
-        "PRAGMA wal_autocheckpoint = 4000");
+    set_up_coordinator(db, path);
     migrate(db);
     if (registry) refresh_stage_schema(db, *registry);
+    std::error_code ec;
     fs::create_directories(path + ".artefacts", ec);
     fs::create_directories(path + ".spool", ec);
   } else {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) throw StoreError("no store at " + path);
-    impl->db = std::make_unique<sql::Db>(path, SQLITE_OPEN_READONLY);
-    auto& db = *impl->db;
-    db.exec("PRAGMA busy_timeout = 5000; PRAGMA query_only = 1");
-    auto v = db.scalar("PRAGMA user_version");
-    if (v == 0) throw StoreError("file " + path + " is not a dpiflow store (user_version 0)");
-    if (v > schema_version())
-      throw StoreError("store " + path + " has schema version " + std::to_string(v) +
-                       ", newer than this dpiflow (" + std::to_string(schema_version()) + ")");
-    if (v < schema_version())
-      throw StoreError("store " + path + " has schema version " + std::to_string(v) +
-                       ", older than this dpiflow (" + std::to_string(schema_version()) +
-                       "); a coordinator command (dpiflow run, dpiflow gc) " + "migrates it");
+    impl->db = sql::open_reader(path);
   }
   impl->load_catalogue();
   return std::unique_ptr<Store>(new Store(std::move(impl)));

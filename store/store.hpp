@@ -34,6 +34,13 @@ class StoreError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+// The store file or its place cannot be used, through no fault of dpiflow: a directory, a file that is not
+// SQLite or not a dpiflow store, a schema version this build cannot read, a directory where the store or its
+// lock cannot be created, a full or failing disk. what() names the file (exit code 4 in the CLI).
+class StoreUnusable : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
 
 enum class AttemptStatus { Running, Ok, Failed, Timeout, Cancelled, Lost };
 const char* to_string(AttemptStatus s);
@@ -106,6 +113,11 @@ class Store {
   // coordinator runs.
   static std::unique_ptr<Store> open(const std::string& path, Mode mode,
                                      const StageRegistry* registry = nullptr);
+  // The checks `open` makes before it creates anything next to `path` (lock, -wal, -shm, directories): a
+  // missing file (ReadOnly: StoreError "no store at PATH"; Coordinator: its directory must be creatable),
+  // not a regular file, not an SQLite file, a schema version in the file header newer than this build's
+  // (ReadOnly: an empty file too). Throws StoreUnusable naming the file; for users of other connections.
+  static void check_file(const std::string& path, Mode mode);
   ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;

@@ -285,7 +285,9 @@ TEST_F(QueryTest, ReaderNeedsAStore) {
     sql::Db db(other, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
     db.exec("CREATE TABLE t(x)");
   }
-  EXPECT_THROW(Reader{other}, QueryError);
+  // not the user's query but the file: StoreUnusable (exit code 4), not QueryError (2)
+  EXPECT_THROW(Reader{other}, StoreUnusable);
+  EXPECT_THROW(Reader{dir}, StoreUnusable);  // a directory
 }
 
 }  // namespace

@@ -82,8 +82,8 @@ TEST_F(StoreTest, RefusesNewerSchemaAndForeignFiles) {
     sql::Db db(path, SQLITE_OPEN_READWRITE);
     db.exec("PRAGMA user_version = 99");
   }
-  EXPECT_THROW(coordinator(), StoreError);
-  EXPECT_THROW(Store::open(path, Store::Mode::ReadOnly), StoreError);
+  EXPECT_THROW(coordinator(), StoreUnusable);
+  EXPECT_THROW(Store::open(path, Store::Mode::ReadOnly), StoreUnusable);
 
   const std::string other = dir + "/other.sqlite";
   {
@@ -93,10 +93,55 @@ TEST_F(StoreTest, RefusesNewerSchemaAndForeignFiles) {
   try {
     Store::open(other, Store::Mode::Coordinator, &registry);
     FAIL() << "opened a foreign database";
-  } catch (const StoreError& e) {
+  } catch (const StoreUnusable& e) {
     EXPECT_NE(std::string(e.what()).find("not a dpiflow store"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(Store::open(dir + "/missing.sqlite", Store::Mode::ReadOnly), StoreError);
+  EXPECT_FALSE(fs::exists(other + ".lock")) << "refused before the lock is taken";
+  try {
+    Store::open(dir + "/missing.sqlite", Store::Mode::ReadOnly);
+    FAIL() << "opened a missing store";
+  } catch (const StoreUnusable& e) {
+    FAIL() << "a missing store is the user's input, not an unusable file: " << e.what();
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("no store at"), std::string::npos) << e.what();
+  }
+}
+
+// The schema version is read from the file header (bytes 60..63) before anything is created next to the
+// file: neither a coordinator nor a reader leaves a lock, -wal or -shm beside a newer store.
+TEST_F(StoreTest, NewerSchemaIsRefusedBeforeAnythingIsCreated) {
+  { auto s = coordinator(); }
+  {
+    sql::Db db(path, SQLITE_OPEN_READWRITE);
+    db.exec("PRAGMA user_version = 99");
+  }
+  fs::remove(path + ".lock");
+  ASSERT_FALSE(fs::exists(path + "-wal"));
+  try {
+    coordinator();
+    FAIL() << "opened a newer store";
+  } catch (const StoreUnusable& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find("schema version 99"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("(" + std::to_string(schema_version()) + ")"), std::string::npos) << msg;
+  }
+  EXPECT_THROW(Store::open(path, Store::Mode::ReadOnly), StoreUnusable);
+  EXPECT_FALSE(fs::exists(path + ".lock"));
+  EXPECT_FALSE(fs::exists(path + "-wal"));
+  EXPECT_FALSE(fs::exists(path + "-shm"));
+}
+
+TEST_F(StoreTest, ReadOnlyOpenLeavesNoWalOrShmBehind) {
+  { auto s = coordinator(); }
+  ASSERT_FALSE(fs::exists(path + "-wal"));
+  {
+    auto ro = Store::open(path, Store::Mode::ReadOnly);
+    EXPECT_TRUE(ro->status("").empty());
+    EXPECT_THROW(ro->register_campaign(fake_workflow("c", {})), StoreError);
+  }
+  EXPECT_FALSE(fs::exists(path + "-wal"));
+  EXPECT_FALSE(fs::exists(path + "-shm"));
 }
 
 TEST_F(StoreTest, MigratesAnEmptyFile) {
