@@ -49,6 +49,8 @@ int print_plan(const RunOptions& o, const Workflow& wf, AppContext& ctx) {
   if (std::filesystem::exists(wf.store_path, ec)) {
     try {
       st = store::Store::open(wf.store_path, store::Store::Mode::ReadOnly, &ctx.registry);
+    } catch (const store::StoreUnusable&) {
+      throw;  // exit code 4 (main.cpp)
     } catch (const store::StoreError& e) {
       std::cerr << "dpiflow: error: " << e.what() << "\n";
       return kBadInput;

@@ -5,6 +5,7 @@
 
 #include "engine/cli/commands.hpp"
 #include "engine/cli/store_option.hpp"
+#include "store/query.hpp"
 #include "store/report/report.hpp"
 
 namespace dpiflow::cli {
@@ -30,6 +31,7 @@ CommandRegistrar reg("report", 60, [](CLI::App& app, AppContext& ctx) {
     return run_store_command([&]() {
       store::report::ReportOptions ro;
       ro.store_path = resolve_store_path(*store);
+      { store::Reader check(ro.store_path); }  // the checks of every read-only open (exit codes 2 and 4)
       ro.campaign = o->campaign;
       if (ro.campaign.empty()) {
         if (store->workflow.empty()) {

@@ -31,9 +31,7 @@ int run_workflow(const RunOptions& o, AppContext& ctx) {
   so.rerun = checked_rerun(o, wf, ctx.registry);
   so.progress = ctx.quiet ? run::ProgressMode::Quiet : run::ProgressMode::Auto;
 
-  std::error_code ec;
-  auto parent = std::filesystem::path(wf.store_path).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  // Store::open checks the file before it creates anything (its directory, the lock, -wal, -shm).
   std::unique_ptr<store::Store> st;
   try {
     st = store::Store::open(wf.store_path, store::Store::Mode::Coordinator, &ctx.registry);

@@ -25,6 +25,7 @@ enum ExitCode : int {
   kTaskFailures = 1,   // the run finished, but some tasks failed or were skipped
   kBadInput = 2,       // invalid workflow, parameters, query or file: nothing ran
   kStoreBusy = 3,      // another coordinator holds the store
+  kStoreUnusable = 4,  // the store or the file system cannot be used (store::StoreUnusable)
   kInterrupted = 130,  // SIGINT/SIGTERM: stopped cleanly, resumable
   kInternal = 70,      // a bug: please report
 };

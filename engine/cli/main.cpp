@@ -11,6 +11,7 @@
 #include "engine/core/diagnostic.hpp"
 #include "engine/core/version.hpp"
 #include "stages/registry.hpp"
+#include "store/store.hpp"
 
 namespace dpiflow::cli {
 std::vector<CommandEntry>& command_table() {
@@ -61,6 +62,12 @@ int main(int argc, char** argv) {
   } catch (const dpiflow::InputError& e) {
     std::cerr << e.what() << "\n";
     return kBadInput;
+  } catch (const dpiflow::store::StoreUnusable& e) {  // the user's file or file system, not a bug
+    std::cerr << "dpiflow: error: " << e.what() << "\n";
+    return kStoreUnusable;
+  } catch (const dpiflow::store::StoreBusy& e) {
+    std::cerr << "dpiflow: error: " << e.what() << "\n";
+    return kStoreBusy;
   } catch (const std::exception& e) {
     std::cerr << "dpiflow: error: " << e.what() << "\n";
     return kInternal;

@@ -106,14 +106,14 @@ int run_store_command(const std::function<int()>& body) {
   } catch (const store::StoreBusy& e) {
     std::cerr << "dpiflow: error: " << e.what() << "\n";
     return kStoreBusy;
+  } catch (const store::StoreUnusable& e) {
+    std::cerr << "dpiflow: error: " << e.what() << "\n";
+    return kStoreUnusable;
   } catch (const store::StoreError& e) {
-    // Opening problems (no store, not a store, newer schema) are the user's input; anything else is internal.
+    // A missing store is the user's input (a wrong path); anything else is internal.
     std::string msg = e.what();
     std::cerr << "dpiflow: error: " << msg << "\n";
-    if (msg.rfind("no store at", 0) == 0 || msg.find("not a dpiflow store") != std::string::npos ||
-        msg.find("schema version") != std::string::npos || msg.rfind("cannot open store", 0) == 0)
-      return kBadInput;
-    return kInternal;
+    return msg.rfind("no store at", 0) == 0 ? kBadInput : kInternal;
   } catch (const InputError& e) {
     std::cerr << e.what() << "\n";
     return kBadInput;

@@ -36,7 +36,8 @@ void add_campaign_options(CLI::App* sub, std::string& campaign, bool& all_campai
 std::string scoped_campaign(const StoreOption& opt, const std::string& given, bool all_campaigns);
 
 // Runs `body` and turns exceptions into the documented exit codes with a one-line message on stderr:
-// QueryError / InputError / a missing or foreign store -> kBadInput, StoreBusy -> kStoreBusy.
+// QueryError / InputError / a missing store -> kBadInput, StoreBusy -> kStoreBusy, StoreUnusable (not a
+// store file, a schema this build cannot read, an unwritable place) -> kStoreUnusable.
 int run_store_command(const std::function<int()>& body);
 
 }  // namespace dpiflow::cli
