@@ -12,6 +12,7 @@
 #include <ctime>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "store/store.hpp"
 
@@ -33,8 +34,8 @@ std::string hostname() {
   return buf;
 }
 
-// "dpiflow run" from /proc/self/cmdline (program basename and its first argument).
-std::string command_line() {
+// The process's arguments from /proc/self/cmdline.
+std::vector<std::string> own_argv() {
   std::ifstream in("/proc/self/cmdline", std::ios::binary);
   std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::vector<std::string> args;
@@ -47,9 +48,7 @@ std::string command_line() {
       cur += c;
     }
   }
-  if (args.empty()) return "?";
-  auto base = args[0].substr(args[0].find_last_of('/') + 1);
-  return args.size() > 1 ? base + " " + args[1] : base;
+  return args;
 }
 
 std::string read_fd(int fd) {
@@ -87,6 +86,21 @@ std::string describe(const std::string& text) {
 
 }  // namespace
 
+std::string command_name(const std::vector<std::string>& argv) {
+  if (argv.empty()) return "?";
+  const auto base = argv[0].substr(argv[0].find_last_of('/') + 1);
+  for (std::size_t i = 1; i < argv.size(); ++i) {
+    const std::string& a = argv[i];
+    if (a == "--log-level") {
+      ++i;  // its value
+      continue;
+    }
+    if (!a.empty() && a[0] == '-') continue;  // -q, --quiet, --log-level=X
+    return base + " " + a;
+  }
+  return base;
+}
+
 CoordinatorLock::CoordinatorLock(const std::string& lock_path, const std::string& store_path) {
   // O_CLOEXEC: worker processes started with exec() must not inherit (and so keep) the lock.
   fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -100,7 +114,7 @@ CoordinatorLock::CoordinatorLock(const std::string& lock_path, const std::string
     throw StoreUnusable("cannot lock " + lock_path + ": " + std::strerror(err));
   }
   std::string text = "pid=" + std::to_string(getpid()) + "\nhost=" + hostname() + "\nsince=" + now_utc() +
-                     "\ncommand=" + command_line() + "\n";
+                     "\ncommand=" + command_name(own_argv()) + "\n";
   if (ftruncate(fd_, 0) != 0 || pwrite(fd_, text.data(), text.size(), 0) != ssize_t(text.size())) {
     // The lock is held; only the description is missing. Not fatal.
   }

@@ -5,8 +5,14 @@
 // inodes).
 #pragma once
 #include <string>
+#include <vector>
 
 namespace dpiflow::store {
+
+// "dpiflow run" for the arguments of `dpiflow -q --log-level debug run wf.yaml`: the program's base name and
+// its first argument that is not a global option (-q/--quiet, --log-level X, --log-level=X). The lock file
+// records it as the holder's command.
+std::string command_name(const std::vector<std::string>& argv);
 
 class CoordinatorLock {
  public:

@@ -90,7 +90,7 @@ TEST(CliInput, SecondCoordinatorIsRefusedNamingTheFirst) {
   CampaignDir d;
   auto wf = d.file(
       "wf.yaml", "campaign: c\nstore: c.sqlite\ntasks:\n  a:\n    stage: noop\n    params: {sleep: 20 s}\n");
-  Background first({"run", wf, "-q"}, "", d.path);
+  Background first({"-q", "run", wf}, "", d.path);  // a global option first: the lock still names `run`
   // Wait until the first one holds the store (its spool exists once it started running).
   for (int i = 0; i < 200 && !std::filesystem::exists(d.path + "/c.sqlite.spool"); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -100,7 +100,8 @@ TEST(CliInput, SecondCoordinatorIsRefusedNamingTheFirst) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0)
       << "refuses at once";
   EXPECT_EQ(second.code, 3) << second.out << second.err;
-  EXPECT_TRUE(has(second.err, std::to_string(first.pid))) << "names the running process: " << second.err;
+  EXPECT_TRUE(has(second.err, "is in use by dpiflow run (pid " + std::to_string(first.pid) + " on host "))
+      << "names the running process and its command: " << second.err;
   // Readers keep working during the run.
   auto st = dpiflow({"sql", "--store", d.path + "/c.sqlite", "SELECT count(*) FROM task"});
   EXPECT_EQ(st.code, 0) << st.err;

@@ -97,5 +97,15 @@ TEST_F(StoreTest, ReadOnlyStoreRefusesWrites) {
   EXPECT_THROW(ro->gc(true), StoreError);
 }
 
+// The lock names the holder by its command, not by a global option before it.
+TEST(LockCommand, NamesTheSubcommandPastGlobalOptions) {
+  EXPECT_EQ(command_name({"/usr/bin/dpiflow", "run", "wf.yaml"}), "dpiflow run");
+  EXPECT_EQ(command_name({"dpiflow", "-q", "run", "wf.yaml"}), "dpiflow run");
+  EXPECT_EQ(command_name({"./dpiflow", "--quiet", "--log-level", "debug", "gc"}), "dpiflow gc");
+  EXPECT_EQ(command_name({"dpiflow", "--log-level=warn", "run", "-q"}), "dpiflow run");
+  EXPECT_EQ(command_name({"dpiflow"}), "dpiflow");
+  EXPECT_EQ(command_name({}), "?");
+}
+
 }  // namespace
 }  // namespace dpiflow::store::testing
