@@ -140,6 +140,31 @@ Reader::Reader(const std::string& store_path) : path_(store_path) {
 
 Reader::~Reader() = default;
 
+void Reader::set_time_limit(double seconds, const std::string& hint) {
+  limit_s_ = seconds > 0 ? seconds : 0;
+  limit_hint_ = hint;
+  // Every 1000 virtual machine instructions: microseconds apart, so a statement stops at once at its limit.
+  sqlite3_progress_handler(db_->raw(), 1000, limit_s_ > 0 ? &Reader::progress : nullptr, this);
+}
+
+int Reader::progress(void* self) {
+  auto* r = static_cast<Reader*>(self);
+  if (std::chrono::steady_clock::now() < r->deadline_) return 0;
+  r->timed_out_ = true;
+  return 1;  // interrupts the statement (SQLITE_INTERRUPT)
+}
+
+void Reader::fail_step(const char* what) {
+  if (timed_out_) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", limit_s_);
+    throw QueryError(std::string("the statement was stopped at the time limit of ") + buf + " s" +
+                     (limit_hint_.empty() ? "" : " (" + limit_hint_ + ")"));
+  }
+  if (!denied_.empty()) throw QueryError("refused: " + denied_ + ": dpiflow sql is read-only");
+  throw QueryError(std::string(what) + sqlite3_errmsg(db_->raw()));
+}
+
 int Reader::authorize(void* self, int action, const char* a1, const char* a2, const char*, const char*) {
   auto* r = static_cast<Reader*>(self);
   switch (action) {
@@ -186,14 +211,15 @@ int Reader::authorize(void* self, int action, const char* a1, const char* a2, co
 
 Table Reader::run(const std::string& text, const std::vector<Json>& params) {
   denied_.clear();
+  timed_out_ = false;
+  deadline_ =
+      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(limit_s_));
   sqlite3_stmt* raw = nullptr;
   const char* tail = nullptr;
   int rc = sqlite3_prepare_v2(db_->raw(), text.c_str(), int(text.size()), &raw, &tail);
   std::unique_ptr<sqlite3_stmt, int (*)(sqlite3_stmt*)> stmt(raw, sqlite3_finalize);
-  if (rc != SQLITE_OK) {
-    if (!denied_.empty()) throw QueryError("refused: " + denied_ + ": dpiflow sql is read-only");
-    throw QueryError(std::string("SQL error: ") + sqlite3_errmsg(db_->raw()));
-  }
+  if (rc != SQLITE_OK) fail_step("SQL error: ");
   if (!raw) throw QueryError("empty SQL statement");
   if (tail && *tail) {
     sqlite3_stmt* next = nullptr;
@@ -224,10 +250,7 @@ Table Reader::run(const std::string& text, const std::vector<Json>& params) {
   for (;;) {
     rc = sqlite3_step(raw);
     if (rc == SQLITE_DONE) break;
-    if (rc != SQLITE_ROW) {
-      if (!denied_.empty()) throw QueryError("refused: " + denied_ + ": dpiflow sql is read-only");
-      throw QueryError(std::string("SQL error: ") + sqlite3_errmsg(db_->raw()));
-    }
+    if (rc != SQLITE_ROW) fail_step("SQL error: ");
     std::vector<Json> row;
     row.reserve(std::size_t(n));
     for (int c = 0; c < n; ++c) {

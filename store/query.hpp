@@ -3,6 +3,7 @@
 // sqlite3_stmt_readonly; see sql::open_reader), so these work while a coordinator runs and can never change
 // the store.
 #pragma once
+#include <chrono>
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
@@ -70,12 +71,21 @@ class Reader {
   Json show(const std::string& key_prefix);
   // The schema version and counts of the core tables (for `status`).
   Json summary();
+  // At most `seconds` of wall time per statement from now on (0 = no limit, the default). A statement that
+  // runs longer is interrupted: QueryError "... stopped at the time limit of S s" followed by `hint`.
+  void set_time_limit(double seconds, const std::string& hint = "");
 
  private:
   std::string path_;
   std::unique_ptr<sql::Db> db_;
   std::string denied_;  // why the authorizer refused the last statement
+  double limit_s_ = 0;
+  std::string limit_hint_;
+  std::chrono::steady_clock::time_point deadline_;
+  bool timed_out_ = false;
   static int authorize(void*, int, const char*, const char*, const char*, const char*);
+  static int progress(void*);
+  [[noreturn]] void fail_step(const char* what);
   Table run(const std::string& text, const std::vector<Json>& params);
 };
 

@@ -12,6 +12,7 @@ struct QueryOptions {
   std::string view;
   std::vector<std::string> where, columns, order;
   std::int64_t limit = -1;
+  double timeout_s = kDefaultTimeoutS;
   std::string campaign;
   bool all_campaigns = false;
   std::string format = "table";
@@ -28,6 +29,7 @@ CommandRegistrar reg("query", 50, [](CLI::App& app, AppContext&) {
   sub->add_option("--limit", o->limit, "at most N rows");
   add_campaign_options(sub, o->campaign, o->all_campaigns);
   sub->add_option("--format", o->format, "table, csv or json")->capture_default_str();
+  add_timeout_option(sub, o->timeout_s);
   sub->footer(
       "Example: dpiflow query impact -w workflows/paper.yaml --where 'velocity_m_s >= 10' "
       "--columns key,velocity_m_s,fpf_loaded --order 'velocity_m_s desc' --limit 5");
@@ -35,6 +37,7 @@ CommandRegistrar reg("query", 50, [](CLI::App& app, AppContext&) {
     return run_store_command([&]() {
       const auto fmt = store::parse_format(o->format);
       store::Reader reader(resolve_store_path(*store));
+      reader.set_time_limit(o->timeout_s, timeout_hint());
       if (o->view.empty()) {
         store::Table t;
         t.columns = {"view", "columns"};

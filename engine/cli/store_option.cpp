@@ -1,5 +1,6 @@
 #include "engine/cli/store_option.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -95,6 +96,24 @@ void add_campaign_options(CLI::App* sub, std::string& campaign, bool& all_campai
 std::string scoped_campaign(const StoreOption& opt, const std::string& given, bool all_campaigns) {
   if (!given.empty() || all_campaigns || opt.workflow.empty()) return given;
   return workflow_campaign(opt.workflow);
+}
+
+CLI::Validator non_negative(const std::string& meaning) {
+  return CLI::Validator(
+      [meaning](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (s.empty() || !end || *end != '\0' || !(v >= 0))
+          return "must be 0 or more (" + meaning + "), not " + s;
+        return "";
+      },
+      ">= 0");
+}
+
+void add_timeout_option(CLI::App* sub, double& seconds) {
+  sub->add_option("--timeout", seconds, "stop a statement that runs longer than SECONDS (0: no limit)")
+      ->check(non_negative("seconds; 0 for no limit"))
+      ->capture_default_str();
 }
 
 int run_store_command(const std::function<int()>& body) {

@@ -35,6 +35,17 @@ void add_campaign_options(CLI::App* sub, std::string& campaign, bool& all_campai
 // with -w; else "" (every campaign).
 std::string scoped_campaign(const StoreOption& opt, const std::string& given, bool all_campaigns);
 
+// A numeric option's check: the value must be 0 or more ("--limit: must be 0 or more (N rows), not -1").
+CLI::Validator non_negative(const std::string& meaning);
+
+// --timeout SECONDS (default 60, 0 = none) of the commands that run SQL a user writes (sql, query), and the
+// hint the time-limit error gives.
+inline constexpr double kDefaultTimeoutS = 60;
+void add_timeout_option(CLI::App* sub, double& seconds);
+inline const char* timeout_hint() {
+  return "--timeout SECONDS changes it, 0 for none";
+}
+
 // Runs `body` and turns exceptions into the documented exit codes with a one-line message on stderr:
 // QueryError / InputError / a missing store -> kBadInput, StoreBusy -> kStoreBusy, StoreUnusable (not a
 // store file, a schema this build cannot read, an unwritable place) -> kStoreUnusable.

@@ -164,6 +164,29 @@ TEST(CliStoreEnv, StoreInAReadOnlyDirectoryIsRefusedWithExit4) {
   fs::permissions(d.path + "/ro", fs::perms::owner_all);
 }
 
+TEST(CliStoreEnv, SqlTimeLimitStopsARunawayStatementWithExit2) {
+  CampaignDir d;
+  const auto store = make_store(d);
+  const std::string forever =
+      "WITH RECURSIVE c(x) AS (SELECT 1 UNION ALL SELECT x + 1 FROM c) SELECT count(*) FROM c";
+  const auto t0 = std::chrono::steady_clock::now();
+  expect_refused(d.path, {"sql", "--store", store, "--timeout", "0.5", forever}, 2,
+                 "stopped at the time limit of 0.5 s (--timeout SECONDS");
+  // stopped by the limit, not by anything else: well under the 60 s default
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);
+  // the same statement with a bound finishes; a limit is not a cap on ordinary statements
+  const auto ok =
+      dpiflow({"sql", "--store", store, "--timeout", "0.5", "--format", "csv",
+               "WITH RECURSIVE c(x) AS (SELECT 1 UNION ALL SELECT x + 1 FROM c WHERE x < 10) SELECT count(*) "
+               "FROM c"});
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_TRUE(has(ok.out, "\n10")) << ok.out;
+  const auto q = dpiflow({"query", "--store", store, "impact", "--timeout", "0.5", "--format", "csv"});
+  EXPECT_EQ(q.code, 0) << q.err;
+  expect_refused(d.path, {"sql", "--store", store, "--timeout", "-1", "SELECT 1"}, 2, "--timeout");
+  expect_refused(d.path, {"query", "--store", store, "impact", "--timeout", "-1"}, 2, "--timeout");
+}
+
 TEST(CliStoreEnv, ARunRefusedBecauseTheStoreIsLockedChangesNothing) {
   CampaignDir d;
   const auto store = make_store(d);
