@@ -11,7 +11,7 @@ namespace {
 struct QueryOptions {
   std::string view;
   std::vector<std::string> where, columns, order;
-  std::int64_t limit = -1;
+  std::int64_t limit = -1;  // no --limit (a given one is checked: 0 or more)
   double timeout_s = kDefaultTimeoutS;
   std::string campaign;
   bool all_campaigns = false;
@@ -26,7 +26,7 @@ CommandRegistrar reg("query", 50, [](CLI::App& app, AppContext&) {
   sub->add_option("--where", o->where, "COLUMN OP VALUE, OP one of = != < <= > >= ~ (LIKE); repeat to AND");
   sub->add_option("--columns", o->columns, "columns to show, comma-separated (default: all)")->delimiter(',');
   sub->add_option("--order", o->order, "order by COLUMN [desc], comma-separated")->delimiter(',');
-  sub->add_option("--limit", o->limit, "at most N rows");
+  sub->add_option("--limit", o->limit, "at most N rows")->check(non_negative("the number of rows to show"));
   add_campaign_options(sub, o->campaign, o->all_campaigns);
   sub->add_option("--format", o->format, "table, csv or json")->capture_default_str();
   add_timeout_option(sub, o->timeout_s);

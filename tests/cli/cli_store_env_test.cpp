@@ -187,6 +187,14 @@ TEST(CliStoreEnv, SqlTimeLimitStopsARunawayStatementWithExit2) {
   expect_refused(d.path, {"query", "--store", store, "impact", "--timeout", "-1"}, 2, "--timeout");
 }
 
+TEST(CliStoreEnv, NegativeLimitIsRefusedWithExit2) {
+  CampaignDir d;
+  const auto store = make_store(d);
+  expect_refused(d.path, {"query", "--store", store, "impact", "--limit", "-1"}, 2, "--limit");
+  const auto zero = dpiflow({"query", "--store", store, "impact", "--limit", "0", "--format", "csv"});
+  EXPECT_EQ(zero.code, 0) << zero.err;
+}
+
 TEST(CliStoreEnv, ARunRefusedBecauseTheStoreIsLockedChangesNothing) {
   CampaignDir d;
   const auto store = make_store(d);
