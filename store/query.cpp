@@ -212,9 +212,11 @@ int Reader::authorize(void* self, int action, const char* a1, const char* a2, co
 Table Reader::run(const std::string& text, const std::vector<Json>& params) {
   denied_.clear();
   timed_out_ = false;
+  // at most a year ahead: a larger (or infinite) limit would overflow the clock's integer nanoseconds
+  const double ahead_s = std::min(limit_s_, 365.0 * 86400);
   deadline_ =
-      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                             std::chrono::duration<double>(limit_s_));
+      std::chrono::steady_clock::now() +
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(ahead_s));
   sqlite3_stmt* raw = nullptr;
   const char* tail = nullptr;
   int rc = sqlite3_prepare_v2(db_->raw(), text.c_str(), int(text.size()), &raw, &tail);

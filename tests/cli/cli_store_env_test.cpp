@@ -183,6 +183,10 @@ TEST(CliStoreEnv, SqlTimeLimitStopsARunawayStatementWithExit2) {
   EXPECT_TRUE(has(ok.out, "\n10")) << ok.out;
   const auto q = dpiflow({"query", "--store", store, "impact", "--timeout", "0.5", "--format", "csv"});
   EXPECT_EQ(q.code, 0) << q.err;
+  for (const char* huge : {"1e300", "inf"}) {  // no overflow of the deadline
+    const auto h = dpiflow({"sql", "--store", store, "--timeout", huge, "SELECT 1"});
+    EXPECT_EQ(h.code, 0) << huge << ": " << h.err;
+  }
   expect_refused(d.path, {"sql", "--store", store, "--timeout", "-1", "SELECT 1"}, 2, "--timeout");
   expect_refused(d.path, {"query", "--store", store, "impact", "--timeout", "-1"}, 2, "--timeout");
 }
