@@ -5,12 +5,19 @@
 // inodes).
 #pragma once
 #include <string>
+#include <vector>
 
 namespace dpiflow::store {
 
+// "dpiflow run" for the arguments of `dpiflow -q --log-level debug run wf.yaml`: the program's base name and
+// its first argument that is not a global option (-q/--quiet, --log-level X, --log-level=X). The lock file
+// records it as the holder's command.
+std::string command_name(const std::vector<std::string>& argv);
+
 class CoordinatorLock {
  public:
-  // Takes the lock at once or throws StoreBusy naming the holder (StoreError if the file cannot be opened).
+  // Takes the lock at once or throws StoreBusy naming the holder (StoreUnusable if the file cannot be opened
+  // or locked).
   // `store_path` is only used in the message.
   CoordinatorLock(const std::string& lock_path, const std::string& store_path);
   ~CoordinatorLock();

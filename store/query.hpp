@@ -1,7 +1,9 @@
 // Reading a store for users: filtered view queries, read-only SQL, a task's provenance, and the formats they
-// are written in (table, CSV, JSON). Every connection here is read-only (SQLITE_OPEN_READONLY + PRAGMA
-// query_only + an authorizer), so these work while a coordinator runs and can never change the store.
+// are written in (table, CSV, JSON). Every connection here cannot write (PRAGMA query_only, an authorizer and
+// sqlite3_stmt_readonly; see sql::open_reader), so these work while a coordinator runs and can never change
+// the store.
 #pragma once
+#include <chrono>
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
@@ -50,7 +52,8 @@ WhereTerm parse_where(const std::string& expr);
 
 class Reader {
  public:
-  // Throws QueryError if there is no store at `store_path` or it is not a dpiflow store.
+  // Throws QueryError if there is no store at `store_path`, StoreUnusable if it cannot be read (not a file,
+  // not a dpiflow store, a schema version other than this build's; see sql::open_reader).
   explicit Reader(const std::string& store_path);
   ~Reader();
   Reader(const Reader&) = delete;
@@ -68,12 +71,21 @@ class Reader {
   Json show(const std::string& key_prefix);
   // The schema version and counts of the core tables (for `status`).
   Json summary();
+  // At most `seconds` of wall time per statement from now on (0 = no limit, the default). A statement that
+  // runs longer is interrupted: QueryError "... stopped at the time limit of S s" followed by `hint`.
+  void set_time_limit(double seconds, const std::string& hint = "");
 
  private:
   std::string path_;
   std::unique_ptr<sql::Db> db_;
   std::string denied_;  // why the authorizer refused the last statement
+  double limit_s_ = 0;
+  std::string limit_hint_;
+  std::chrono::steady_clock::time_point deadline_;
+  bool timed_out_ = false;
   static int authorize(void*, int, const char*, const char*, const char*, const char*);
+  static int progress(void*);
+  [[noreturn]] void fail_step(const char* what);
   Table run(const std::string& text, const std::vector<Json>& params);
 };
 

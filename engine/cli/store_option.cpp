@@ -1,5 +1,6 @@
 #include "engine/cli/store_option.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -97,6 +98,24 @@ std::string scoped_campaign(const StoreOption& opt, const std::string& given, bo
   return workflow_campaign(opt.workflow);
 }
 
+CLI::Validator non_negative(const std::string& meaning) {
+  return CLI::Validator(
+      [meaning](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (s.empty() || !end || *end != '\0' || !(v >= 0))
+          return "must be 0 or more (" + meaning + "), not " + s;
+        return "";
+      },
+      ">= 0");
+}
+
+void add_timeout_option(CLI::App* sub, double& seconds) {
+  sub->add_option("--timeout", seconds, "stop a statement that runs longer than SECONDS (0: no limit)")
+      ->check(non_negative("seconds; 0 for no limit"))
+      ->capture_default_str();
+}
+
 int run_store_command(const std::function<int()>& body) {
   try {
     return body();
@@ -106,14 +125,14 @@ int run_store_command(const std::function<int()>& body) {
   } catch (const store::StoreBusy& e) {
     std::cerr << "dpiflow: error: " << e.what() << "\n";
     return kStoreBusy;
+  } catch (const store::StoreUnusable& e) {
+    std::cerr << "dpiflow: error: " << e.what() << "\n";
+    return kStoreUnusable;
   } catch (const store::StoreError& e) {
-    // Opening problems (no store, not a store, newer schema) are the user's input; anything else is internal.
+    // A missing store is the user's input (a wrong path); anything else is internal.
     std::string msg = e.what();
     std::cerr << "dpiflow: error: " << msg << "\n";
-    if (msg.rfind("no store at", 0) == 0 || msg.find("not a dpiflow store") != std::string::npos ||
-        msg.find("schema version") != std::string::npos || msg.rfind("cannot open store", 0) == 0)
-      return kBadInput;
-    return kInternal;
+    return msg.rfind("no store at", 0) == 0 ? kBadInput : kInternal;
   } catch (const InputError& e) {
     std::cerr << e.what() << "\n";
     return kBadInput;
