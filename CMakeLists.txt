@@ -7,7 +7,7 @@ option(DPIFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(DPIFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DPIFLOW_BUILD_BENCH "Build the benchmarks in bench/" ON)
 # Code for this machine's instruction set (-march=native: AVX2/AVX-512 and fused multiply-add); what it gains is
-# measured in bench/README-dem.md. The binary may not run on an older CPU (a Slurm cluster's compute nodes), and
+# measured in docs/results/dem-throughput.md. The binary may not run on an older CPU (a Slurm cluster's compute nodes), and
 # its results differ from a portable build's in the last bits (fused multiply-add), which a chaotic impact turns
 # into other trajectories; the build's version string ends in ".native" and every attempt records it.
 option(DPIFLOW_NATIVE "Compile for this machine's CPU (-march=native)" OFF)

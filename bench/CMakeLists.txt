@@ -1,4 +1,4 @@
-# Benchmarks: built with the project, never run by ctest. Each has its command in bench/README.md.
+# Benchmarks: built with the project, never run by ctest. Each has its command in bench/README-*.md.
 file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER bench_srcs EXCLUDE REGEX "/dem_effects_cost\\.cpp$")
 find_package(benchmark QUIET)

@@ -9,7 +9,7 @@
 # DT (e.g. "2.1 ns") fixes the time step instead of the derived one; DT = launch derives it once, at the impact
 # speed (dt_rule: launch), instead of after every step (adaptive, the default; docs/impact.md, "Time step");
 # DT = adaptive or "" keeps the default. DT_FACTOR (e.g. 0.2) sets dt_factor, the step's cap as a fraction of
-# the Rayleigh time (default 0.1; docs/impact.md, "The adaptive step's cap").
+# the Rayleigh time (default 0.1; docs/results/impact-dt-factor.md).
 #
 # Runs a one-impact workflow with `dpiflow run -j 1` in a fresh store per repeat (so the coating prerequisite is
 # also run; its time is reported apart) and prints, from the store's attempt table, the wall and CPU seconds

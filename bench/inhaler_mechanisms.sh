@@ -1,5 +1,5 @@
 #!/bin/sh
-# The mechanism measurements quoted in docs/inhaler.md ("What it reproduces": what was tried and measured).
+# The mechanism measurements quoted in docs/results/inhaler-paper-findings.md ("Mechanisms tried").
 # Every block is one `inhaler_run --stats` run (1,000 carriers of 100 um, seed 1, end 1.5 s unless named),
 # printed after a line "== <options>". About 3 min CPU in all; run it niced on a shared machine:
 #   bench/inhaler_mechanisms.sh [build-dir]      (default build-inh)

@@ -5,12 +5,12 @@
 //               [--seed S] [--params JSON]   (JSON: extra stage params merged over these, e.g.
 //               '{"flow": {"end_wall_through_flow": 0}}', for the sensitivity runs quoted in docs/)
 //               [--where]   (one untimed run; prints where the carriers still inside sit at the end and
-//               their mean velocity: the diagnosis in docs/inhaler.md)
-//               [--stats]   (one untimed run; prints the mechanism diagnostics of docs/inhaler.md: impacts
-//               per carrier split into wall and carrier-carrier, the normal-velocity spectrum of the wall
-//               impacts, how many follow the same carrier's previous wall impact within 1 ms (rebound
-//               chatter), where the carrier-carrier collisions happen, exit-time quantiles and a 0.1 s time
-//               series)
+//               their mean velocity: the diagnosis in docs/results/inhaler-paper-findings.md)
+//               [--stats]   (one untimed run; prints the mechanism diagnostics of
+//               docs/results/inhaler-paper-findings.md: impacts per carrier split into wall and
+//               carrier-carrier, the normal-velocity spectrum of the wall impacts, how many follow the same
+//               carrier's previous wall impact within 1 ms (rebound chatter), where the carrier-carrier
+//               collisions happen, exit-time quantiles and a 0.1 s time series)
 #include <algorithm>
 #include <chrono>
 #include <cmath>

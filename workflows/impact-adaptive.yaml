@@ -5,7 +5,7 @@
 # ~2.5 h). The launch rule takes 30 steps per Hertz contact of a drug on the wall at the impact speed for the
 # whole run; the adaptive one re-applies that criterion after every step at the largest speed of
 # approach among the pairs in range (a pair in contact: the speed its stored Hertz energy says it hit with),
-# capped at dt_factor x the Rayleigh time. The write-up is in docs/impact.md, "Time step".
+# capped at dt_factor x the Rayleigh time. The rule is in docs/impact.md, "Time step"; the results in docs/results/impact-adaptive-step.md.
 # Run:     dpiflow run workflows/impact-adaptive.yaml -j 2
 # Results: dpiflow tradeoff impact -w workflows/impact-adaptive.yaml --group velocity_m_s,angle_deg,stiffness \
 #            --where 'link_hysteresis_nm < 2' --by dt_rule --reference launch \

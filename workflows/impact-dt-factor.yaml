@@ -8,7 +8,7 @@
 # The fourth task checks what sets the largest step above 0.15 in the reduced profile: 60 us of orientation 0
 # at dt_factor 0.2 with the vdW cut-off, and so the interaction range of the lookahead bound
 # (range / (2 max |v|)), at 100 and at 200 nm.
-# The write-up is in docs/impact.md, "The adaptive step's cap".
+# The results are in docs/results/impact-dt-factor.md.
 # Run:     dpiflow run workflows/impact-dt-factor.yaml -j 2
 # Results: dpiflow tradeoff impact -w workflows/impact-dt-factor.yaml --group velocity_m_s,angle_deg,stiffness \
 #            --by dt_factor --reference 0.1 \

@@ -1,4 +1,4 @@
-# Does the air flow, not the impact, detach the drug? (docs/impact.md, "Flow stripping at low velocity" and
+# Does the air flow, not the impact, detach the drug? (docs/results/impact-air-flow.md, "Flow stripping at low velocity" and
 # "Stage I air flow"). The reference carrier (100 um, 2,000 drugs, reduced profile, 45 deg) at 1 m/s, where the
 # impact itself is too weak to detach anything, in the former default flow (uniform 20 m/s), without flow, and
 # with 10x the rolling friction; the reference impact (15 m/s) with the higher rolling friction and without flow;
@@ -17,7 +17,7 @@ tasks:
       drug: {material: mannitol, diameter: 2 um}
       stiffness: reduced
       shear_velocity: 20 m/s
-      # the stage defaults before 2026-12-12 (uniform flow), with which the results in docs/impact.md were made
+      # the stage defaults before 2026-12-12 (uniform flow), with which the results in docs/results/impact-air-flow.md were made
       flow: uniform
       shear_layer: 100 um
     sweep:

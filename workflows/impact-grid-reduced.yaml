@@ -1,4 +1,4 @@
-# The stage I grid of the paper comparison in docs/impact.md: one carrier size (100 um, 2,000 drugs), the paper's
+# The stage I grid of the paper comparison in docs/results/impact-grids.md: one carrier size (100 um, 2,000 drugs), the paper's
 # velocities x five angles, one orientation, reduced-modulus profile (E = 1e8 Pa, about 6x cheaper than the
 # physical profile). Run:  dpiflow run workflows/impact-grid-reduced.yaml -j 2
 # Results: dpiflow query impact -w workflows/impact-grid-reduced.yaml \
@@ -13,7 +13,7 @@ tasks:
       carrier: {material: lactose, diameter: 100 um}
       drug: {material: mannitol, diameter: 2 um}
       shear_velocity: 20 m/s
-      # the stage defaults before 2026-12-12 (uniform flow), with which the results in docs/impact.md were made
+      # the stage defaults before 2026-12-12 (uniform flow), with which the results in docs/results/impact-grids.md were made
       flow: uniform
       shear_layer: 100 um
       stiffness: reduced

@@ -1,8 +1,8 @@
 # A paper-like stage I grid (Tong et al. 2015): one carrier size, the paper's velocity x angle grid, 4 orientations
 # = 96 impacts sharing one coating run (the `coating` prerequisite is keyed by carrier, drug and coating knobs).
 # Run time: NOT YET RUN. With the physical modulus the reference impact took 1.93e6 steps x 2,001 particles,
-# 210-243 s CPU (docs/impact.md, bench/README-dem.md): about 6 CPU-hours for the 96 runs.
-# workflows/impact-grid-reduced.yaml is the cheaper grid of docs/impact.md's comparison.
+# 210-243 s CPU (docs/results/impact-reference.md, docs/results/dem-throughput.md): about 6 CPU-hours for the 96 runs.
+# workflows/impact-grid-reduced.yaml is the cheaper grid of the comparison in docs/results/impact-grids.md.
 campaign: impact-grid-100um
 store: ../results/impact-grid-physical.sqlite
 tasks:

@@ -1,4 +1,4 @@
-# Which stage I parameters move the reference case most (docs/impact.md, "Sensitivity"): the paper's reference
+# Which stage I parameters move the reference case most (docs/results/impact-sensitivity.md): the paper's reference
 # impact (100 um carrier, 2,000 drugs, 15 m/s, 45 deg, reduced-modulus profile) with one parameter changed at a
 # time, plus three more orientations of the unchanged case so that a change can be set against the orientation
 # scatter. It shares the store of workflows/impact-grid-reduced.yaml, whose 15 m/s, 45 deg point (orientation 0)
@@ -16,7 +16,7 @@ tasks:
       carrier: {material: lactose, diameter: 100 um}
       drug: {material: mannitol, diameter: 2 um}
       shear_velocity: 20 m/s
-      # the stage defaults before 2026-12-12 (uniform flow), with which the results in docs/impact.md were made
+      # the stage defaults before 2026-12-12 (uniform flow), with which the results in docs/results/impact-sensitivity.md were made
       flow: uniform
       shear_layer: 100 um
       stiffness: reduced
@@ -39,7 +39,7 @@ tasks:
         # sliding friction mu_s of every body (default 0.3)
         - {carrier.friction: 0.1, drug.friction: 0.1, wall.friction: 0.1}
         - {carrier.friction: 0.6, drug.friction: 0.6, wall.friction: 0.6}
-        # modulus of the reduced profile (default 1e8 Pa; the physical profile is measured apart, docs/impact.md)
+        # modulus of the reduced profile (default 1e8 Pa; the physical profile is measured apart, docs/results/impact-reference.md)
         - {reduced_modulus: 3e8 Pa}
         # the pinch rule's threshold (default 0.2 drug radii)
         - {pinch_overlap: 0.1}

@@ -4,7 +4,7 @@
 # launch`: 0.1 x the Rayleigh time, limited to 30 steps per Hertz contact of a drug on the wall at the impact
 # speed, 1.28 ns here; the adaptive rule, now the default, is studied in workflows/impact-adaptive.yaml);
 # the others are fixed (above 1.28 ns the stage warns that they give fewer than 30 steps per contact). 2.1 ns is
-# the spec's plain rule, 0.1 x the Rayleigh time of the drug. The write-up is in docs/impact.md, "Time step".
+# the spec's plain rule, 0.1 x the Rayleigh time of the drug. The rule is in docs/impact.md, "Time step"; the results in docs/results/impact-time-step.md.
 # Run:     dpiflow run workflows/impact-timestep.yaml -j 2
 # Results: dpiflow tradeoff impact -w workflows/impact-timestep.yaml --group velocity_m_s,angle_deg --by dt_s \
 #            --responses fpf_loaded,rpf_loaded,dpf_loaded,fpf_aerosol --cost cpu_s,steps,end_time_s

@@ -1,5 +1,5 @@
 # The 130 um carriers of workflows/paper.yaml stay in the device: 996-1,000 of 1,000 are still inside at its
-# end_time of 2 s (docs/paper-campaign.md). This campaign asks what that does to the join: the same stage I
+# end_time of 2 s (docs/results/paper-campaign.md). This campaign asks what that does to the join: the same stage I
 # impacts and surface (cached in the paper campaign's store, so nothing of stage I is recomputed), stage II run
 # to 6 s instead of 2 s, and the join; plus one stage II run without carrier-carrier collisions (lone carriers,
 # 30 m/s, 2 s), which says whether the carriers hold each other in the chamber or the flow holds each one, and
@@ -8,7 +8,7 @@
 # as one document held in memory (about 1 KB per collision row in the coordinator, docs/running.md), so 40 and
 # 50 m/s to 6 s (about 12 and 20 million rows) do not fit in 24 GB; 30 m/s logs 7.2 million.
 # Run:  dpiflow run workflows/paper-130um-end-time.yaml -j 1      (about 5 CPU-minutes, all of it stage II)
-# Results: docs/paper-campaign.md, "The 130 um carriers stay in the device".
+# Results: docs/results/paper-campaign.md, "The 130 um carriers stay in the device".
 campaign: aerolizer-paper-130um-end-time
 store: ../results/paper.sqlite
 tasks:

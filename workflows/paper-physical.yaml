@@ -2,7 +2,7 @@
 # 15-90 deg x 4 orientations (plus 1 and 2 m/s so the release threshold is measured, not extrapolated);
 # surfaces per size; inlet velocities 30, 40 and 50 m/s (83 to 138 L/min); the join (Eq. 6).
 # Physical-modulus variant of workflows/paper.yaml (materials' own moduli, E = 3.45 GPa lactose / mannitol,
-# 2.5 GPa wall; full drug counts). One reference impact costs ~210 s CPU (docs/impact.md), so the 432 impacts
+# 2.5 GPa wall; full drug counts). One reference impact costs ~210 s CPU (docs/results/impact-reference.md), so the 432 impacts
 # are tens of CPU-hours on this machine (2 cores): plan it with `dpiflow plan` before you start.
 # Run:  dpiflow run workflows/paper-physical.yaml -j 2   (resumable: rerun the command after a stop; `dpiflow plan
 #       workflows/paper-physical.yaml` says what is left and estimates its cost). Not run yet.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The tables of docs/paper-campaign.md, printed as Markdown from the store of workflows/paper.yaml:
+# The tables of docs/results/paper-campaign.md, printed as Markdown from the store of workflows/paper.yaml:
 #
 #   workflows/paper-tables.sh [DPIFLOW (default ./build/engine/cli/dpiflow)] [WORKFLOW (default workflows/paper.yaml)]
 #

@@ -2,10 +2,10 @@
 # 15-90 deg x 4 orientations (plus 1 and 2 m/s so the release threshold is measured, not extrapolated);
 # surfaces per size; inlet velocities 30, 40 and 50 m/s (83 to 138 L/min); the join (Eq. 6).
 # Fidelity: full drug counts (686 / 2,000 / 4,394), the reduced-modulus profile (E = 1e8 Pa, the spec's value,
-# ~3x cheaper per impact than the physical modulus: docs/impact.md). The physical-modulus variant is
+# ~3x cheaper per impact than the physical modulus: docs/results/impact-reference.md). The physical-modulus variant is
 # workflows/paper-physical.yaml (the same campaign with `stiffness: physical`; many CPU-hours).
 # Run:  dpiflow run workflows/paper.yaml -j 2   (resumable: rerun the command after a stop; `dpiflow plan
-#       workflows/paper.yaml` says what is left and estimates its cost). Results and run time: docs/paper-campaign.md.
+#       workflows/paper.yaml` says what is left and estimates its cost). Results and run time: docs/results/paper-campaign.md.
 campaign: aerolizer-paper
 store: ../results/paper.sqlite
 tasks:

@@ -8,7 +8,7 @@
 #            --columns key,response,model,r2,cv_rmse
 #          dpiflow query dispersion -w workflows/surface-models.yaml --campaign surface-models \
 #            --columns key,flow_rate_l_min,fpf_loaded,fpf_loaded_lo,fpf_loaded_hi,fpf_emitted,device_deposition
-#          (which model a row used: dpiflow show KEY). Written up in docs/paper-campaign.md.
+#          (which model a row used: dpiflow show KEY). Written up in docs/results/paper-campaign.md.
 campaign: surface-models
 store: ../results/paper.sqlite
 tasks:

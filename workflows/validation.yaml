@@ -9,7 +9,7 @@
 # 7.1 m/s at 120 L/min. Change `velocity` below if you know the throat; the key of every other task stays.
 # What the paper reports (ordering only; no values are public): more FPF_loaded for the smaller carrier, at
 # 90 deg rather than 45 deg, and at the higher flow rate. Results and how they compare (run 2026-12-12, 32 min
-# wall at -j 1 on a shared machine): docs/dispersion.md, "Validation campaign".
+# wall at -j 1 on a shared machine): docs/results/validation.md.
 #
 # Run:     dpiflow run workflows/validation.yaml -j 2
 # Results: dpiflow query impact -w workflows/validation.yaml \

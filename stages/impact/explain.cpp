@@ -95,7 +95,8 @@ std::vector<ExplainLine> explain_impact_params(const Json& p) {
           g(pull / std::max(n.f_vdw, 1e-300)) + " (the detachment mechanism)");
   const double stk = n.stokes_time / window;
   // Drag rolls an adhered drug over the carrier once its moment about the contact, F_d r, exceeds the rolling
-  // resistance mu_r' R* F_n with the adhesive load F_n ~ F_vdw (docs/impact.md, "Flow stripping").
+  // resistance mu_r' R* F_n with the adhesive load F_n ~ F_vdw (docs/impact.md, "Stage I air flow"; measured
+  // in docs/results/impact-air-flow.md).
   const double rd = 0.5 * cc.drug.diameter;
   const double mu_r =
       dem::MaterialTable::combine(to_material(cc.drug, "d"), to_material(cc.carrier, "c")).mu_r;

@@ -1,5 +1,5 @@
 // What a stage II run records: one ImpactEvent per impact, one ContactRecord per enduring contact, one
-// CarrierRecord per carrier (docs/inhaler.md "Collision log").
+// CarrierRecord per carrier (docs/views.md, view `collision`).
 #pragma once
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
-// Whole-device stage II runs: the paper's qualitative findings (docs/inhaler.md "What it reproduces").
-// Each test prints the figures it checks, so the docs table can quote one run:
+// Whole-device stage II runs: the paper's qualitative findings (docs/results/inhaler-paper-findings.md,
+// "Measured"). Each test prints the figures it checks, so the docs table can quote one run:
 //   build-inh/tests/test_inhaler_slow --gtest_filter='InhalerDevice.*'
 // Carriers leave the capsule over its emptying time (injection.capsule_revolutions: 0.85 s at 40 m/s).
 // Asserted (reproduced): no carrier lost; carriers leave (exit fraction >= 0.9 by 1.5 s); most impacts below
@@ -7,10 +7,10 @@
 // 10 % of the carriers out before 0.5 s (paper: exits from about 0.85 s); carrier-wall energy > 20 x
 // carrier-carrier for 1,000 carriers at 30, 40 and 50 m/s; with higher inlet velocity a faster, wider impact
 // velocity distribution; 1,000 and 2,000 carriers give the same mean impact velocity within its statistical
-// error (tolerance below). Printed only, not reproduced (docs/inhaler.md): fewer carrier-device impacts per
-// carrier at higher inlet velocity (they rise), counts and energy ratio independent of the carrier count
-// (carrier- carrier collisions grow with the loading; energy ratio 18 at 2,000 carriers, asserted > 10
-// there).
+// error (tolerance below). Printed only, not reproduced (docs/results/inhaler-paper-findings.md): fewer
+// carrier-device impacts per carrier at higher inlet velocity (they rise), counts and energy ratio
+// independent of the carrier count (carrier- carrier collisions grow with the loading; energy ratio 18 at
+// 2,000 carriers, asserted > 10 there).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -108,7 +108,7 @@ TEST(InhalerDevice, DefaultRunShowsThePapersFindings) {
 // impacts of one carrier are correlated); the SE over carriers is at most sqrt(impacts per carrier) times
 // larger (design effect of fully correlated clusters), which is the bound used. Impacts per carrier (SE over
 // carriers) are printed: they grow with the loading (carrier-carrier impacts), not reproduced. 8,000 carriers
-// are too slow for CI (bench/README-inhaler.md); 2,000 is the second count.
+// are too slow for CI (docs/results/inhaler-run.md); 2,000 is the second count.
 TEST(InhalerDevice, OneAndTwoThousandCarriersAgree) {
   auto fb = std::async(std::launch::async, [] { return run_summary(40, 2000, 1.5, 2); });
   const Json& a = default_run();  // computed meanwhile unless an earlier test did
@@ -133,7 +133,8 @@ TEST(InhalerDevice, OneAndTwoThousandCarriersAgree) {
       b["energy_wall_to_carrier"].get<double>());
   EXPECT_GE(exit_fraction(b), 0.9);
   EXPECT_LT(d, tol);
-  EXPECT_GT(b["energy_wall_to_carrier"].get<double>(), 10.0);  // paper: > 20; 18 here (docs/inhaler.md)
+  EXPECT_GT(b["energy_wall_to_carrier"].get<double>(),
+            10.0);  // paper: > 20; 18 here (docs/results/inhaler-paper-findings.md)
 }
 
 TEST(InhalerDevice, InletVelocitySweep30And50) {
@@ -162,5 +163,5 @@ TEST(InhalerDevice, InletVelocitySweep30And50) {
   EXPECT_GT(a["energy_wall_to_carrier"].get<double>(), 20.0);
   EXPECT_GT(b["energy_wall_to_carrier"].get<double>(), 20.0);
   // not reproduced (printed above): the paper's fall of the carrier-device impacts per carrier with V; here
-  // they rise, also for lone carriers (docs/inhaler.md)
+  // they rise, also for lone carriers (docs/results/inhaler-paper-findings.md)
 }
