@@ -17,10 +17,10 @@
 #include <unordered_set>
 #include <vector>
 
+#include "engine/core/campaign.hpp"
 #include "engine/core/json.hpp"
 #include "engine/core/registry.hpp"
 #include "engine/core/stage.hpp"
-#include "engine/workflow.hpp"
 
 namespace dpiflow::store {
 
