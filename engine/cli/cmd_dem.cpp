@@ -8,6 +8,7 @@
 
 #include "engine/cli/commands.hpp"
 #include "engine/workflow.hpp"
+#include "engine/workflow/yaml_load.hpp"
 
 namespace dpiflow::cli {
 namespace {
@@ -43,10 +44,9 @@ CommandRegistrar reg("dem", 40, [](CLI::App& app, AppContext& ctx) {
     }
     YAML::Node node;
     try {
-      node = YAML::LoadFile(*file);
-    } catch (const YAML::Exception& e) {
-      std::cerr << *file << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": error: " << e.msg
-                << "\n";
+      node = wf::load_yaml_file(*file);
+    } catch (const InputError& e) {
+      for (const auto& d : e.diagnostics()) std::cerr << d.format() << "\n";
       return int(kBadInput);
     }
     std::vector<Diagnostic> problems;

@@ -6,6 +6,7 @@
 
 #include "engine/cli/commands.hpp"
 #include "engine/workflow.hpp"
+#include "engine/workflow/yaml_load.hpp"
 #include "stages/impact/explain.hpp"
 
 namespace dpiflow::cli {
@@ -56,10 +57,9 @@ CommandRegistrar reg("explain", 45, [](CLI::App& app, AppContext& ctx) {
   return std::function<int()>([&ctx, file, stage]() {
     YAML::Node node;
     try {
-      node = YAML::LoadFile(*file);
-    } catch (const YAML::Exception& e) {
-      std::cerr << *file << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": error: " << e.msg
-                << "\n";
+      node = wf::load_yaml_file(*file);
+    } catch (const InputError& e) {
+      for (const auto& d : e.diagnostics()) std::cerr << d.format() << "\n";
       return int(kBadInput);
     }
     if (node.IsMap() && node["tasks"]) return explain_workflow(*file, ctx.registry);

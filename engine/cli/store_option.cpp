@@ -7,6 +7,7 @@
 
 #include "engine/cli/commands.hpp"
 #include "engine/core/diagnostic.hpp"
+#include "engine/workflow/yaml_load.hpp"
 #include "store/query.hpp"
 #include "store/store.hpp"
 
@@ -38,12 +39,7 @@ std::string resolve_store_path(const StoreOption& opt) {
   if (opt.workflow.empty()) throw fail(0, 0, "", "give the store with --store PATH or -w WORKFLOW.yaml");
   std::error_code ec;
   if (!fs::exists(opt.workflow, ec)) throw fail(0, 0, "", "no such workflow file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(opt.workflow);
-  } catch (const YAML::Exception& e) {
-    throw fail(e.mark.line + 1, e.mark.column + 1, "", "malformed YAML: " + e.msg);
-  }
+  const YAML::Node root = wf::load_yaml_file(opt.workflow);
   if (!root.IsMap()) throw fail(1, 1, "", "a workflow is a mapping with `campaign:` and `tasks:`");
   std::string store;
   if (auto s = root["store"]) {
@@ -68,15 +64,12 @@ std::string workflow_campaign(const std::string& workflow) {
   d.file = workflow;
   d.path = "campaign";
   try {
-    const YAML::Node root = YAML::LoadFile(workflow);
+    const YAML::Node root = wf::load_yaml_file(workflow);
     const YAML::Node c = root.IsMap() ? root["campaign"] : YAML::Node();
     if (c && c.IsScalar() && !c.Scalar().empty()) return c.Scalar();
     d.line = c ? c.Mark().line + 1 : 1;
     d.column = c ? c.Mark().column + 1 : 1;
     d.message = "missing: give the campaign on the command line or a `campaign:` key in the workflow";
-  } catch (const YAML::BadFile&) {
-    d.path = "";
-    d.message = "no such workflow file";
   } catch (const YAML::Exception& e) {
     d.line = e.mark.line + 1;
     d.column = e.mark.column + 1;

@@ -13,6 +13,7 @@
 #include "engine/core/units.hpp"
 #include "engine/workflow.hpp"
 #include "engine/workflow/decl.hpp"
+#include "engine/workflow/yaml_load.hpp"
 
 namespace dpiflow {
 namespace {
@@ -306,17 +307,7 @@ Workflow parse_workflow(const std::string& yaml_text, const std::string& file_la
                         const StageRegistry& registry) {
   Problems problems;
   auto file = std::make_shared<const std::string>(file_label);
-  YAML::Node doc;
-  try {
-    doc = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    Diagnostic d;
-    d.file = file_label;
-    d.line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
-    d.column = e.mark.column >= 0 ? e.mark.column + 1 : 0;
-    d.message = "malformed YAML: " + e.msg;
-    throw InputError({d});
-  }
+  const YAML::Node doc = wf::load_yaml_text(yaml_text, file_label);
   wf::ParsedWorkflow pw;
   pw.file = file;
   wf::BuildOptions opt;
