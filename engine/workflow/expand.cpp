@@ -377,6 +377,7 @@ class Expander {
       problems_.add(d.group_by_node.get(), d.group_by_node->where, msg);
       return;
     }
+    if (!min_inputs_fit(d, groups)) return;
     for (auto& g : groups) {
       // the group is a set: sorted by key, its key does not depend on the order of the file or the sweep
       std::sort(g.members.begin(), g.members.end(), [&](const auto& a, const auto& b) {
@@ -394,6 +395,25 @@ class Expander {
       add_for_points(d, di, up, d.min_inputs);
       if (problems_.full()) return;
     }
+  }
+
+  // min_inputs holds per group: every group must gather at least that many inputs.
+  template <class Group>
+  bool min_inputs_fit(const TaskDecl& d, const std::vector<Group>& groups) {
+    if (d.min_inputs < 0 || groups.empty()) return true;
+    const Group* smallest = &groups.front();
+    for (const auto& g : groups)
+      if (g.members.size() < smallest->members.size()) smallest = &g;
+    const std::size_t n = smallest->members.size();
+    if (std::size_t(d.min_inputs) <= n) return true;
+    const wf::Entry* e = d.node ? d.node->find("min_inputs") : nullptr;
+    const wf::Node* at = e ? e->value.get() : d.node.get();
+    std::string msg = "min_inputs is " + std::to_string(d.min_inputs) + ", but the group " +
+                      smallest->values.dump() + " gathers only " + std::to_string(n) + " input" +
+                      (n == 1 ? "" : "s") + " (of " + needs_text(d) + "; " + std::to_string(groups.size()) +
+                      " group" + (groups.size() == 1 ? "" : "s") + ")";
+    problems_.add(at, "tasks." + d.name + ".min_inputs", msg);
+    return false;
   }
 
   std::string needs_text(const TaskDecl& d) {

@@ -1,4 +1,5 @@
-// Limits of input (docs/workflow.md, "Limits of input"): alias bombs, nesting, binary files.
+// Limits of input (docs/workflow.md, "Limits of input"): alias bombs, nesting, binary files, and fan-in
+// min_inputs checked per group.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -82,4 +83,36 @@ TEST(InputLimits, BinaryFilesAreNotYaml) {
   // UTF-8 text is fine (the message is about the stage, not the bytes)
   d = only_problem("campaign: x\ndescription: \xc2\xb5m und \xe2\x82\xac\ntasks: {a: {stage: nope}}\n");
   EXPECT_NE(d.message.find("unknown stage 'nope'"), std::string::npos) << d.format();
+}
+
+TEST(InputLimits, MinInputsIsCheckedPerGroup) {
+  const char* yaml = R"(campaign: x
+tasks:
+  a:
+    stage: impact
+    params: {carrier.diameter: 50 um}
+    sweep: {velocity: [1, 2, 3, 4]}
+  b:
+    stage: impact
+    params: {carrier.diameter: 80 um}
+    sweep: {velocity: [1, 2, 3]}
+  s:
+    stage: surface
+    needs: [a, b]
+    group_by: carrier.diameter
+    min_inputs: 4
+)";
+  // the 50 um group has 4 tasks, the 80 um group 3: min_inputs 4 fails for the 80 um group
+  const Diagnostic d = only_problem(yaml);
+  EXPECT_EQ(d.path, "tasks.s.min_inputs");
+  EXPECT_EQ(d.line, 15);
+  EXPECT_EQ(d.column, 17);
+  EXPECT_NE(
+      d.message.find("min_inputs is 4, but the group {\"carrier.diameter\":8e-05} gathers only 3 inputs"),
+      std::string::npos)
+      << d.format();
+  // 3 holds for every group
+  std::string fine = yaml;
+  fine.replace(fine.find("min_inputs: 4"), 13, "min_inputs: 3");
+  EXPECT_NO_THROW(fake::parse(fine));
 }
