@@ -423,19 +423,9 @@ class Canonicalizer {
   void report(const std::vector<Diagnostic>& diags) {
     for (auto d : diags) {
       if (d.file.empty()) {
-        // locate the value the path names, if it was written somewhere
-        std::vector<std::string> segs;
-        bool indexed = false;
-        for (auto& s : split_path(d.path)) {
-          const auto br = s.find('[');
-          if (br != std::string::npos) {
-            indexed = true;
-            s = s.substr(0, br);
-          }
-          if (!s.empty()) segs.push_back(s);
-          if (indexed) break;
-        }
-        const Node* at = d.path.empty() ? nullptr : get_path(root_.get(), segs);
+        // locate the value the path names (or the deepest part of it that was written somewhere)
+        bool exact = false;
+        const Node* at = d.path.empty() ? nullptr : locate_path(root_.get(), d.path, &exact);
         if (!at || at->line == 0) at = ctx_.anchor;
         if (at) {
           if (at->file) d.file = *at->file;
@@ -444,8 +434,7 @@ class Canonicalizer {
         } else if (ctx_.file) {
           d.file = *ctx_.file;
         }
-        const Node* exact = d.path.empty() ? nullptr : get_path(root_.get(), segs);
-        d.path = (exact && !indexed && !exact->where.empty()) ? exact->where : join(d.path);
+        d.path = (exact && !at->where.empty()) ? at->where : join(d.path);
       }
       if (ctx_.describe_point) d.message += ctx_.describe_point();
       problems_.add(std::move(d));

@@ -6,6 +6,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 
 namespace dpiflow::wf {
 
@@ -287,6 +288,34 @@ const Node* get_path(const Node* root, const std::vector<std::string>& path) {
     cur = e ? e->value.get() : nullptr;
   }
   return cur;
+}
+
+const Node* locate_path(const Node* root, const std::string& dotted, bool* exact) {
+  *exact = false;
+  const Node* cur = root;
+  const Node* best = nullptr;
+  for (const auto& seg : split_path(dotted)) {
+    if (!cur) return best;
+    std::size_t br = seg.find('[');
+    const std::string key = seg.substr(0, br);
+    if (!key.empty()) {
+      const Entry* e = cur && cur->is_map() ? cur->find(key) : nullptr;
+      if (!e) return best;
+      cur = e->value.get();
+      if (cur->line) best = cur;
+    }
+    while (br != std::string::npos) {
+      const std::size_t close = seg.find(']', br);
+      if (close == std::string::npos) return best;
+      const std::size_t i = std::strtoul(seg.c_str() + br + 1, nullptr, 10);
+      if (!cur->is_seq() || i >= cur->seq.size()) return best;
+      cur = cur->seq[i].get();
+      if (cur->line) best = cur;
+      br = seg.find('[', close);
+    }
+  }
+  *exact = cur != nullptr && cur == best;
+  return best;
 }
 
 namespace {

@@ -88,6 +88,9 @@ NodeP make_value(Json v, const FileP& file, int line, int column, std::string wh
 std::vector<std::string> split_path(std::string_view dotted);
 // The node at a dotted path (through maps only); null if absent.
 const Node* get_path(const Node* root, const std::vector<std::string>& path);
+// The node at a key path with list indices ("particles[2].velocity[0]"), or the deepest one on the way that
+// has a location (null if none); *exact tells whether it is the one the whole path names.
+const Node* locate_path(const Node* root, const std::string& dotted, bool* exact);
 // A copy of `root` (a map, or null = empty map) with `value` set at `path`, creating maps on the way (they
 // take the location of `value`). Returns null and sets *error if an intermediate value is not a mapping.
 NodeP set_path(const NodeP& root, const std::vector<std::string>& path, const NodeP& value,

@@ -111,6 +111,46 @@ Json list_of(const Json& v, const std::string& path, std::vector<Diagnostic>& pr
   return out;
 }
 
+// Input checks of scene entries (after unit conversion), so that a bad scene is an input error with a key
+// path, not a failed run.
+void require_positive(const Json& o, const char* key, const std::string& path, std::vector<Diagnostic>& pr) {
+  if (!o.contains(key) || !o[key].is_number()) return;
+  const double v = o[key].get<double>();
+  if (!(v > 0) || !std::isfinite(v))
+    pr.push_back({"", 0, 0, path + "." + key, std::string(key) + " must be positive, got " + o[key].dump()});
+}
+
+double norm3(const Json& v) {
+  if (!v.is_array() || v.size() != 3) return -1;
+  double s = 0;
+  for (const auto& x : v) s += x.is_number() ? x.get<double>() * x.get<double>() : 0;
+  return std::sqrt(s);
+}
+
+void require_speed(const Json& o, const char* key, const std::string& path, std::vector<Diagnostic>& pr) {
+  const double s = o.contains(key) ? norm3(o[key]) : -1;
+  if (s <= kMaxSceneSpeed) return;
+  std::ostringstream os;
+  os << "speed " << s << " m/s is out of range: a dem scene takes speeds up to " << kMaxSceneSpeed
+     << " m/s (the contact models assume speeds far below the speed of sound in the solids)";
+  pr.push_back({"", 0, 0, path + "." + key, os.str()});
+}
+
+void require_direction(const Json& o, const char* key, const std::string& path, std::vector<Diagnostic>& pr) {
+  const double n = o.contains(key) ? norm3(o[key]) : -1;
+  if (n < 0 || (n > 0 && std::isfinite(n))) return;
+  pr.push_back({"", 0, 0, path + "." + key,
+                std::string(key) + " must be a non-zero direction [x, y, z], got " + o[key].dump()});
+}
+
+void require_count(const Json& o, const std::string& path, std::vector<Diagnostic>& pr) {
+  if (!o.contains("count") || !o["count"].is_number()) return;
+  const double c = o["count"].get<double>();
+  if (!(c >= 1) || c != std::floor(c) || c > 1e7)
+    pr.push_back({"", 0, 0, path + ".count",
+                  "count must be a whole number of particles from 1 to 1e7, got " + o["count"].dump()});
+}
+
 Vec3 v3(const Json& j, const Vec3& def = Vec3::Zero()) {
   if (!j.is_array() || j.size() != 3) return def;
   return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
@@ -188,9 +228,11 @@ std::vector<ParamSpec> dem_scene_param_specs() {
   v.push_back(spc);
   v.push_back(spec("h_min", ParamType::Number, "m", "nm", 0.4e-9, "vdW minimum separation"));
   v.push_back(spec("h_cut", ParamType::Number, "m", "nm", 100e-9, "vdW cut-off"));
-  v.push_back(
-      spec("expected_speed", ParamType::Number, "m/s", "", 0.0,
-           "largest relative speed for the Hertz time-step check; 0 = twice the largest initial speed"));
+  auto es = spec("expected_speed", ParamType::Number, "m/s", "", 0.0,
+                 "largest relative speed for the Hertz time-step check; 0 = twice the largest initial speed");
+  es.min = 0;
+  es.max = kMaxSceneSpeed;
+  v.push_back(es);
   v.push_back(
       spec("overlap_limit", ParamType::Number, "", "", 0.5, "guard: largest overlap / smaller radius"));
   auto b = spec("outputs.final_state", ParamType::Bool, "", "", true,
@@ -233,6 +275,8 @@ Json normalize_dem_scene(const Json& params, std::vector<Diagnostic>& pr) {
                                {{"position", "m"}, {"velocity", "m/s"}, {"spin", "rad/s"}}, {"material"}, pr);
         if (!o.contains("position")) pr.push_back({"", 0, 0, p, "missing key 'position'"});
         if (!o.contains("diameter")) pr.push_back({"", 0, 0, p, "missing key 'diameter'"});
+        require_positive(o, "diameter", p, pr);
+        require_speed(o, "velocity", p, pr);
         check_mat(o, p);
         return o;
       });
@@ -242,6 +286,9 @@ Json normalize_dem_scene(const Json& params, std::vector<Diagnostic>& pr) {
                                {{"box", "m"}, {"velocity", "m/s"}}, {"material"}, pr);
         for (const char* k : {"count", "diameter", "box"})
           if (!o.contains(k)) pr.push_back({"", 0, 0, p, std::string("missing key '") + k + "'"});
+        require_positive(o, "diameter", p, pr);
+        require_count(o, p, pr);
+        require_speed(o, "velocity", p, pr);
         check_mat(o, p);
         return o;
       });
@@ -250,12 +297,20 @@ Json normalize_dem_scene(const Json& params, std::vector<Diagnostic>& pr) {
         Json o = normalize_map(e, p, {}, {{"point", "m"}, {"normal", ""}}, {"type", "material", "name"}, pr);
         if (o.value("type", "plane") != "plane")
           pr.push_back({"", 0, 0, p + ".type", "only 'plane' walls exist in a dem scene"});
+        require_direction(o, "normal", p, pr);
         check_mat(o, p);
         return o;
       });
   if (params.contains("flow") && !params["flow"].empty())
     out["flow"] = normalize_map(params["flow"], "flow", {{"thickness", "m"}},
                                 {{"velocity", "m/s"}, {"origin", "m"}, {"normal", ""}}, {"type"}, pr);
+  if (out.contains("flow")) {
+    require_speed(out["flow"], "velocity", "flow", pr);
+    require_direction(out["flow"], "normal", "flow", pr);
+  }
+  if (out["particles"].empty() && out["generate"].empty())
+    pr.push_back(
+        {"", 0, 0, "particles", "the scene has no particles: list them under `particles` or `generate`"});
   return out;
 }
 

@@ -18,6 +18,9 @@
 
 namespace dpiflow::impact {
 
+// Largest speed (m/s) a scene's particles or flow may have at input (docs/workflow.md, "Limits of input").
+inline constexpr double kMaxSceneSpeed = 1e4;
+
 std::vector<ParamSpec> dem_scene_param_specs();
 // Converts quantities with units inside materials/particles/generate/walls/flow to SI; reports bad entries.
 Json normalize_dem_scene(const Json& params, std::vector<Diagnostic>& problems);

@@ -121,6 +121,34 @@ TEST(DemCli, BadSceneNamesLineKeyAndHint) {
   EXPECT_FALSE(fs::exists(scratch_dir() / "res2" / "result.json"));
 }
 
+// Every scene input error is bad input (exit 2) at its value's line:column with its key path, for `dem` and
+// `explain` alike, and nothing runs (no output directory).
+TEST(DemCli, SceneInputErrorsNameLineColumnAndKey) {
+  struct Bad {
+    std::string from, to, where, message;
+  };
+  const std::vector<Bad> cases = {
+      {"diameter: 100 um", "diameter: 0 um", ":4:41: error: particles[0].diameter:", "must be positive"},
+      {"normal: [0, 0, 1]", "normal: [0, 0, 0]", ":6:45: error: walls[0].normal:", "non-zero direction"},
+      {"velocity: [0, 0, -1 m/s]", "velocity: [0, 0, -1e9 m/s]", ":4:76: error: particles[0].velocity:",
+       "speed 1e+09 m/s is out of range: a dem scene takes speeds up to 10000 m/s"},
+      {"  - {position: [0, 0, 60 um], diameter: 100 um, material: glass, velocity: [0, 0, -1 m/s]}\n",
+       "  []\n", ":4:3: error: particles:", "the scene has no particles"},
+  };
+  for (const auto& c : cases) {
+    std::string scene = kScene;
+    scene.replace(scene.find(c.from), c.from.size(), c.to);
+    write("bad.yaml", scene);
+    for (const std::string cmd : {"dem bad.yaml --out res3", "explain bad.yaml"}) {
+      const CliResult r = dpiflow_line(cmd);
+      EXPECT_EQ(r.code, 2) << cmd << " " << c.to << "\n" << r.err;
+      EXPECT_NE(r.err.find("bad.yaml" + c.where), std::string::npos) << cmd << "\n" << r.err;
+      EXPECT_NE(r.err.find(c.message), std::string::npos) << cmd << "\n" << r.err;
+      EXPECT_FALSE(fs::exists(scratch_dir() / "res3"));
+    }
+  }
+}
+
 TEST(DemCli, ExplainSceneAndWorkflow) {
   write("scene.yaml", kScene);
   CliResult r = dpiflow_line("explain scene.yaml");
