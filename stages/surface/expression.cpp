@@ -51,6 +51,10 @@ class Parser {
     }
     return false;
   }
+  bool next_is(char c) {
+    skip();
+    return pos_ < s_.size() && s_[pos_] == c;
+  }
   int bin(Op op, int a, int b) { return e_.add(Node{op, 0, -1, a, b}); }
 
   int sum() {
@@ -122,6 +126,12 @@ class Parser {
         int arg = sum();
         if (!accept(')')) throw ExpressionError("missing ')' after the argument of '" + name + "'", col());
         return e_.add(Node{f->second, 0, -1, arg, -1});
+      }
+      if (next_is('(')) {
+        std::string known;
+        for (const auto& [fn, op] : funcs) known += (known.empty() ? "" : ", ") + fn;
+        throw ExpressionError("unknown function '" + name + "' (known functions: " + known + ")",
+                              int(start) + 1);
       }
       auto v = std::find(e_.variables_.begin(), e_.variables_.end(), name);
       if (v != e_.variables_.end()) return e_.add(Node{Op::Var, 0, int(v - e_.variables_.begin()), -1, -1});

@@ -93,6 +93,16 @@ TEST_F(CliFit, CsvErrorsNameFileAndLine) {
   EXPECT_NE(r.err.find(csv + ":3: response is nan"), std::string::npos) << r.err;
 }
 
+TEST_F(CliFit, UnknownFunctionIsNamedWithTheKnownOnes) {
+  auto csv = write_csv("fn.csv", grid_csv());
+  auto r = run("fit " + csv + " --model \"a + b*foo(velocity)\" -y fpf");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(
+      r.err.find("column 7: unknown function 'foo' (known functions: exp, inv_logit, log, logistic, sqrt)"),
+      std::string::npos)
+      << r.err;
+}
+
 TEST_F(CliFit, UnknownColumnSuggestsTheNearest) {
   auto csv = write_csv("cols.csv", grid_csv());
   auto r = run("fit " + csv + " --model \"a + b*velocity\" -y fpff");
