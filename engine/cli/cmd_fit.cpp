@@ -1,5 +1,6 @@
 // `dpiflow fit data.csv --model "..." --response y`: the surface stage's fitter on any CSV with a header row.
 // The model's variables are the CSV columns it names; every other identifier is a coefficient.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -21,7 +22,8 @@ struct FitArgs {
 struct Csv {
   std::vector<std::string> header;
   std::vector<std::vector<double>> rows;
-  std::vector<int> lines;  // 1-based line of each row
+  std::vector<std::vector<std::string>> cells;  // the text of each cell, for messages
+  std::vector<int> lines;                       // 1-based line of each row
 };
 
 std::string trim(const std::string& s) {
@@ -47,7 +49,7 @@ class BadInput : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Non-numeric cells become NaN, reported by the fitter only if the model uses that column (with file:line).
+// Non-numeric cells become NaN, refused by check_numbers only if the model uses that column (with file:line).
 Csv read_csv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw BadInput(path + ": cannot open the file");
@@ -78,9 +80,10 @@ Csv read_csv(const std::string& path) {
     for (const auto& c : cells) {
       char* end = nullptr;
       double v = std::strtod(c.c_str(), &end);
-      row.push_back(!c.empty() && end && *end == '\0' ? v : std::nan(""));
+      row.push_back(!c.empty() && end && *end == '\0' && std::isfinite(v) ? v : std::nan(""));
     }
     csv.rows.push_back(std::move(row));
+    csv.cells.push_back(std::move(cells));
     csv.lines.push_back(ln);
   }
   if (csv.header.empty()) throw BadInput(path + ": empty file (expected a header row)");
@@ -97,6 +100,50 @@ std::size_t column(const Csv& csv, const std::string& name, const std::string& w
   msg += "; columns:";
   for (const auto& h : csv.header) msg += " " + h;
   throw BadInput(msg);
+}
+
+std::string column_list(const Csv& csv) {
+  std::string out;
+  for (const auto& h : csv.header) out += (out.empty() ? "" : ", ") + h;
+  return out;
+}
+
+// Every cell of the columns the fit reads must be a finite number.
+void check_numbers(const Csv& csv, const std::string& path, const std::vector<std::size_t>& cols) {
+  for (std::size_t i = 0; i < csv.rows.size(); ++i)
+    for (std::size_t k : cols)
+      if (std::isnan(csv.rows[i][k]))
+        throw BadInput(path + ":" + std::to_string(csv.lines[i]) + ": column '" + csv.header[k] +
+                       "' (field " + std::to_string(k + 1) + ") holds '" + csv.cells[i][k] +
+                       "', not a finite number");
+}
+
+// A name of the model that is not a column is a coefficient. Refuses the model when that is surely not what
+// was meant: no column used at all, or a product of two coefficients (the second one is then usually a
+// misspelt column).
+void check_variables(const surface::Expression& e, const Csv& csv) {
+  const auto used = e.variables_used();
+  if (std::find(used.begin(), used.end(), true) == used.end()) {
+    std::string names;
+    for (const auto& c : e.coefficients()) names += (names.empty() ? "'" : ", '") + c + "'";
+    throw BadInput("--model uses no column of the CSV as a variable (" + names +
+                   (e.coefficients().size() == 1 ? " is a coefficient" : " are all coefficients") +
+                   "); columns: " + column_list(csv));
+  }
+  const auto& nodes = e.nodes();
+  for (const auto& n : nodes) {
+    if (n.op != surface::Op::Mul) continue;
+    const auto& a = nodes[std::size_t(n.a)];
+    const auto& b = nodes[std::size_t(n.b)];
+    if (a.op != surface::Op::Coef || b.op != surface::Op::Coef) continue;
+    const std::string& va = e.coefficients()[std::size_t(a.index)];
+    const std::string& vb = e.coefficients()[std::size_t(b.index)];
+    std::string msg = "--model: '" + vb + "' is not a column of the CSV, so '" + va + "*" + vb +
+                      "' is a product of two coefficients (not identifiable)";
+    const auto hint = nearest(vb, csv.header);
+    if (!hint.empty()) msg += "; did you mean the column '" + hint + "'?";
+    throw BadInput(msg + "; columns: " + column_list(csv));
+  }
 }
 
 std::pair<std::string, std::string> key_value(const std::string& s, const std::string& opt) {
@@ -140,6 +187,7 @@ int run_fit(const FitArgs& a) {
         std::cerr << "dpiflow: note: '" << c << "' is taken as a coefficient (did you mean the column '"
                   << hint << "'?)\n";
     }
+    check_variables(e, csv);
     FitOptions o;
     std::string loss = a.loss;
     auto colon = loss.find(':');
@@ -180,6 +228,11 @@ int run_fit(const FitArgs& a) {
     }
     FitData d;
     std::size_t wcol = a.weights.empty() ? 0 : column(csv, a.weights, "--weights");
+    std::vector<std::size_t> read_cols{ycol};
+    if (!a.weights.empty()) read_cols.push_back(wcol);
+    for (std::size_t k = 0; k < e.variables_used().size(); ++k)
+      if (e.variables_used()[k]) read_cols.push_back(k);
+    check_numbers(csv, a.file, read_cols);
     for (std::size_t i = 0; i < csv.rows.size(); ++i) {
       d.x.push_back(csv.rows[i]);
       d.y.push_back(csv.rows[i][ycol]);

@@ -90,7 +90,27 @@ TEST_F(CliFit, CsvErrorsNameFileAndLine) {
   csv = write_csv("nan.csv", "v,y\n1,2\n2,abc\n3,4\n");
   r = run("fit " + csv + " --model \"a + b*v\" -y y");
   EXPECT_EQ(r.rc, 2);
-  EXPECT_NE(r.err.find(csv + ":3: response is nan"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(csv + ":3: column 'y' (field 2) holds 'abc', not a finite number"), std::string::npos)
+      << r.err;
+  csv = write_csv("nanvar.csv", "v,y\n1,2\nnan,3\n3,4\n");  // strtod reads "nan": still not a number
+  r = run("fit " + csv + " --model \"a + b*v\" -y y");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find(csv + ":3: column 'v' (field 1) holds 'nan'"), std::string::npos) << r.err;
+}
+
+TEST_F(CliFit, ModelNamesThatAreNotColumnsAreRefused) {
+  auto csv = write_csv("novar.csv", grid_csv());
+  auto r = run("fit " + csv + " --model \"a + b*speed\" -y fpf");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("--model uses no column of the CSV as a variable ('a', 'b', 'speed' are all "
+                       "coefficients); columns: "),
+            std::string::npos)
+      << r.err;
+  r = run("fit " + csv + " --model \"a + b*velocity + c*temp\" -y fpf");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("'temp' is not a column of the CSV, so 'c*temp' is a product of two coefficients"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST_F(CliFit, UnknownFunctionIsNamedWithTheKnownOnes) {
