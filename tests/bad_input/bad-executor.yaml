@@ -1,0 +1,5 @@
+campaign: x
+tasks:
+  a:
+    stage: noop
+    executor: lokal

@@ -1,0 +1,7 @@
+materials:
+  glass: {density: 2500, youngs_modulus: 1e8 Pa, poisson: 0.3, damping: 0}
+particles: []
+walls:
+  - {type: plane, point: [0, 0, 0], normal: [0, 0, 1], material: glass}
+effects: [hertz]
+duration: 60 us

@@ -1,0 +1,4 @@
+campaign: x
+tasks:
+  c: {stage: dispersion, needs: d}
+  d: {stage: dispersion, needs: [c]}

@@ -1,0 +1,4 @@
+campaign: x
+tasks:
+  a: {stage: noop}
+  a: {stage: noop}

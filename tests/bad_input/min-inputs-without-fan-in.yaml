@@ -1,0 +1,5 @@
+campaign: x
+tasks:
+  d:
+    stage: noop
+    min_inputs: 2

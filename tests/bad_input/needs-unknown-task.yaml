@@ -1,0 +1,13 @@
+campaign: x
+tasks:
+  impact:
+    stage: impact
+    params:
+      carrier: {material: lactose, diameter: 100 um}
+      drug: {material: mannitol, diameter: 2 um}
+      velocity: 4 m/s
+      angle: 45 deg
+  surface:
+    stage: surface
+    needs: impcat
+    group_by: carrier.diameter

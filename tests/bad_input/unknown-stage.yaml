@@ -1,0 +1,4 @@
+campaign: x
+tasks:
+  fit:
+    stage: surfce

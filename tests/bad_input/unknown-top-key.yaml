@@ -1,0 +1,10 @@
+campaign: x
+taks: {}
+tasks:
+  impact:
+    stage: impact
+    params:
+      carrier: {material: lactose, diameter: 100 um}
+      drug: {material: mannitol, diameter: 2 um}
+      velocity: 4 m/s
+      angle: 45 deg

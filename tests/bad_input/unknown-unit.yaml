@@ -1,0 +1,9 @@
+campaign: x
+tasks:
+  impact:
+    stage: impact
+    params:
+      carrier: {material: lactose, diameter: 100 um}
+      drug: {material: mannitol, diameter: 2 um}
+      velocity: 4 furlong
+      angle: 45 deg

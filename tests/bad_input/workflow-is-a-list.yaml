@@ -1,0 +1,2 @@
+- campaign: x
+- tasks: {}
