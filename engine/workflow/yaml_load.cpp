@@ -85,7 +85,10 @@ class Counter : public YAML::EventHandler {
   void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t a, const std::string&) override {
     leaf(m, a);
   }
+  void OnAnchor(const YAML::Mark&, const std::string& name) override { pending_name_ = name; }
   void OnAlias(const YAML::Mark& m, YAML::anchor_t a) override {
+    for (const auto& f : stack_)
+      if (f.anchor == a) recursive(m, a);
     auto it = sizes_.find(a);
     add(m, it == sizes_.end() ? 1 : it->second, true);
   }
@@ -111,6 +114,20 @@ class Counter : public YAML::EventHandler {
   std::size_t total_ = 0;
   std::vector<Frame> stack_;
   std::unordered_map<YAML::anchor_t, std::size_t> sizes_;
+  std::unordered_map<YAML::anchor_t, std::string> names_;
+  std::string pending_name_;  // from OnAnchor, for the next node
+
+  void name(YAML::anchor_t a) {
+    if (a) names_[a] = pending_name_;
+    pending_name_.clear();
+  }
+  // An alias inside the node it names would make the tree infinite (yaml-cpp builds a cycle).
+  [[noreturn]] void recursive(const YAML::Mark& m, YAML::anchor_t a) {
+    const std::string& n = names_[a];
+    fail(file_, m.line + 1, m.column + 1,
+         "recursive alias" + (n.empty() ? std::string() : " '*" + n + "'") +
+             ": it names a list or mapping that contains it");
+  }
 
   void add(const YAML::Mark& m, std::size_t n, bool alias) {
     total_ += n;
@@ -120,10 +137,12 @@ class Counter : public YAML::EventHandler {
              (alias ? " (this alias brings " + std::to_string(n) + "; an alias bomb?)" : ""));
   }
   void leaf(const YAML::Mark& m, YAML::anchor_t a) {
+    name(a);
     add(m, 1, false);
     if (a) sizes_[a] = 1;
   }
   void open(const YAML::Mark& m, YAML::anchor_t a) {
+    name(a);
     if (static_cast<int>(stack_.size()) >= max_depth_)
       fail(file_, m.line + 1, m.column + 1,
            "nesting too deep: more than " + std::to_string(max_depth_) +

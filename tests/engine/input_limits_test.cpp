@@ -1,5 +1,5 @@
-// Limits of input (docs/workflow.md, "Limits of input"): alias bombs, nesting, binary files, and fan-in
-// min_inputs checked per group.
+// Limits of input (docs/workflow.md, "Limits of input"): alias bombs, recursive aliases, nesting, binary
+// files, and fan-in min_inputs checked per group.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -54,6 +54,17 @@ TEST(InputLimits, AliasBombStopsAtTheLimitAtTheAlias) {
   // a lower limit stops earlier; the same text under the limit is counted exactly
   EXPECT_THROW(wf::expanded_yaml_nodes(alias_bomb(9), "f.yaml", 1000), InputError);
   EXPECT_NO_THROW(wf::expanded_yaml_nodes(alias_bomb(4), "f.yaml"));
+}
+
+TEST(InputLimits, RecursiveAliasIsRefusedNotFollowed) {
+  // yaml-cpp builds a cycle for an alias inside the node it names; walking it used to crash (stack overflow)
+  Diagnostic d = only_problem("campaign: x\nsets:\n  s: &s {a: 1, b: [*s]}\ntasks: {a: {stage: impact}}\n");
+  EXPECT_EQ(d.line, 3);
+  EXPECT_EQ(d.column, 20);
+  EXPECT_EQ(d.message, "recursive alias '*s': it names a list or mapping that contains it");
+  // an anchor used after its node is closed, and one redefined, are fine
+  EXPECT_EQ(wf::expanded_yaml_nodes("a: &a [1]\nb: *a\nc: &a [2, 3]\nd: *a\n", "f.yaml"),
+            1u + 4 + 2 + 2 + 3 + 3);
 }
 
 TEST(InputLimits, DeepNestingIsRefusedWithItsPlace) {
