@@ -151,9 +151,64 @@ void require_count(const Json& o, const std::string& path, std::vector<Diagnosti
                   "count must be a whole number of particles from 1 to 1e7, got " + o["count"].dump()});
 }
 
+// Material values that make no physical sense (a negative density gave a run with negative masses).
+void check_material(const Json& m, const std::string& path, std::vector<Diagnostic>& pr) {
+  for (const auto& [k, v] : m.items()) {
+    if (!v.is_number()) continue;
+    const double x = v.get<double>();
+    const bool positive = k == "density" || k == "youngs_modulus";
+    const bool ok = k == "poisson" ? x > -1 && x < 0.5 : positive ? x > 0 : x >= 0;
+    if (!ok)
+      pr.push_back({"", 0, 0, path + "." + k,
+                    k +
+                        (k == "poisson" ? " must be in (-1, 0.5)"
+                         : positive     ? " must be positive"
+                                        : " must not be negative") +
+                        ", got " + v.dump()});
+  }
+}
+
 Vec3 v3(const Json& j, const Vec3& def = Vec3::Zero()) {
   if (!j.is_array() || j.size() != 3) return def;
   return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+}
+
+// Listed particles that start overlapping each other or a wall by more than overlap_limit (of the smaller
+// radius) fail the guard at t = 0: say so at input, naming both. Pairs are checked up to kMaxPairCheck
+// particles (beyond that the run's guard still catches them).
+void check_start_overlaps(const Json& out, std::vector<Diagnostic>& pr) {
+  constexpr std::size_t kMaxPairCheck = 5000;
+  const double limit = out.value("overlap_limit", 0.5);
+  const Json& ps = out["particles"];
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  for (const auto& o : ps) {
+    const bool ok = o.contains("position") && o["position"].is_array() && o.contains("diameter");
+    x.push_back(ok ? v3(o["position"]) : Vec3::Constant(NAN));
+    r.push_back(ok ? 0.5 * o["diameter"].get<double>() : NAN);
+  }
+  auto report = [&](std::size_t i, const std::string& what, double ratio) {
+    std::ostringstream os;
+    os << "particle " << i << " starts overlapping " << what << " by " << ratio
+       << " of the smaller radius (overlap_limit " << limit << "): move it apart";
+    pr.push_back({"", 0, 0, "particles[" + std::to_string(i) + "].position", os.str()});
+  };
+  const std::size_t n = x.size() <= kMaxPairCheck ? x.size() : 0;
+  for (std::size_t i = 0; i < n && pr.size() < 20; ++i)
+    for (std::size_t j = 0; j < i; ++j) {
+      const double ratio = (r[i] + r[j] - (x[i] - x[j]).norm()) / std::min(r[i], r[j]);
+      if (ratio > limit) report(i, "particles[" + std::to_string(j) + "]", ratio);
+    }
+  const Json& ws = out["walls"];
+  for (std::size_t w = 0; w < ws.size(); ++w) {
+    const Vec3 nrm = v3(ws[w].value("normal", Json()), Vec3::UnitZ());
+    if (!(nrm.norm() > 0)) continue;
+    const Vec3 p = v3(ws[w].value("point", Json()));
+    for (std::size_t i = 0; i < x.size() && pr.size() < 20; ++i) {
+      const double ratio = (r[i] - (x[i] - p).dot(nrm.normalized())) / r[i];
+      if (ratio > limit) report(i, "walls[" + std::to_string(w) + "]", ratio);
+    }
+  }
 }
 
 void write_vtk(const std::string& path, const dem::Particles& p, bool vtp) {
@@ -251,8 +306,10 @@ Json normalize_dem_scene(const Json& params, std::vector<Diagnostic>& pr) {
   Json out = params;
   Json mats = Json::object();
   if (params.contains("materials") && params["materials"].is_object())
-    for (const auto& [name, m] : params["materials"].items())
+    for (const auto& [name, m] : params["materials"].items()) {
       mats[name] = normalize_map(m, "materials." + name, material_keys(), {}, {}, pr);
+      check_material(mats[name], "materials." + name, pr);
+    }
   out["materials"] = mats;
   auto check_mat = [&](const Json& o, const std::string& path) {
     if (!o.contains("material")) {
@@ -308,6 +365,7 @@ Json normalize_dem_scene(const Json& params, std::vector<Diagnostic>& pr) {
     require_speed(out["flow"], "velocity", "flow", pr);
     require_direction(out["flow"], "normal", "flow", pr);
   }
+  if (pr.empty()) check_start_overlaps(out, pr);
   if (out["particles"].empty() && out["generate"].empty())
     pr.push_back(
         {"", 0, 0, "particles", "the scene has no particles: list them under `particles` or `generate`"});

@@ -134,6 +134,12 @@ TEST(DemCli, SceneInputErrorsNameLineColumnAndKey) {
        "speed 1e+09 m/s is out of range: a dem scene takes speeds up to 10000 m/s"},
       {"  - {position: [0, 0, 60 um], diameter: 100 um, material: glass, velocity: [0, 0, -1 m/s]}\n",
        "  []\n", ":4:3: error: particles:", "the scene has no particles"},
+      {"position: [0, 0, 60 um]", "position: [0, 0, 10 um]", ":4:16: error: particles[0].position:",
+       "particle 0 starts overlapping walls[0] by 0.8 of the smaller radius (overlap_limit 0.5)"},
+      {"density: 2500", "density: -2500",
+       ":2:20: error: materials.glass.density:", "density must be positive"},
+      {"poisson: 0.3", "poisson: 0.7",
+       ":2:59: error: materials.glass.poisson:", "poisson must be in (-1, 0.5)"},
   };
   for (const auto& c : cases) {
     std::string scene = kScene;
