@@ -158,9 +158,48 @@ class Counter : public YAML::EventHandler {
   }
 };
 
-[[noreturn]] void malformed(const YAML::Exception& e, const std::string& file) {
-  fail(file, e.mark.line >= 0 ? e.mark.line + 1 : 0, e.mark.column >= 0 ? e.mark.column + 1 : 0,
-       "malformed YAML: " + e.msg);
+// A second document in the file would be ignored silently by YAML::Load: refuse it where it starts.
+class SecondDocument : public YAML::EventHandler {
+ public:
+  explicit SecondDocument(std::string file) : file_(std::move(file)) {}
+  void OnDocumentStart(const YAML::Mark& m) override {
+    fail(file_, m.line + 1, m.column + 1,
+         "a second YAML document starts here (after `---`): a workflow or scene file holds one document");
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+  }
+  void OnMapEnd() override {}
+
+ private:
+  std::string file_;
+};
+
+// The line `line` (1-based) of `text` is indented with a tab: the usual cause of yaml-cpp's "illegal map
+// value" and friends.
+bool tab_indented(const std::string& text, int line) {
+  std::size_t at = 0;
+  for (int l = 1; l < line && at != std::string::npos; ++l) {
+    at = text.find('\n', at);
+    if (at != std::string::npos) ++at;
+  }
+  for (; at != std::string::npos && at < text.size() && (text[at] == ' ' || text[at] == '\t'); ++at)
+    if (text[at] == '\t') return true;
+  return false;
+}
+
+[[noreturn]] void malformed(const YAML::Exception& e, const std::string& file, const std::string& text) {
+  const int line = e.mark.line >= 0 ? e.mark.line + 1 : 0;
+  std::string msg = "malformed YAML: " + e.msg;
+  if (line > 0 && tab_indented(text, line))
+    msg += " (this line is indented with a tab: YAML indents with spaces)";
+  fail(file, line, e.mark.column >= 0 ? e.mark.column + 1 : 0, msg);
 }
 
 }  // namespace
@@ -172,8 +211,10 @@ std::size_t expanded_yaml_nodes(const std::string& text, const std::string& file
   try {
     YAML::Parser parser(in);
     parser.HandleNextDocument(c);
+    SecondDocument second(file);
+    parser.HandleNextDocument(second);
   } catch (const YAML::Exception& e) {
-    malformed(e, file);
+    malformed(e, file, text);
   }
   return c.total();
 }
@@ -184,7 +225,7 @@ YAML::Node load_yaml_text(const std::string& text, const std::string& file) {
   try {
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    malformed(e, file);
+    malformed(e, file, text);
   }
 }
 

@@ -96,6 +96,18 @@ TEST(InputLimits, BinaryFilesAreNotYaml) {
   EXPECT_NE(d.message.find("unknown stage 'nope'"), std::string::npos) << d.format();
 }
 
+TEST(InputLimits, OneDocumentPerFileAndTabsAreNamed) {
+  Diagnostic d = only_problem("campaign: x\ntasks: {a: {stage: impact}}\n---\ncampaign: y\n");
+  EXPECT_EQ(d.line, 3);
+  EXPECT_EQ(d.column, 1);
+  EXPECT_NE(d.message.find("a second YAML document starts here"), std::string::npos) << d.format();
+  EXPECT_NO_THROW(wf::load_yaml_text("---\na: 1\n...\n", "f.yaml"));  // markers around one document
+  d = only_problem("campaign: x\ntasks:\n\ta: {stage: impact}\n");
+  EXPECT_EQ(d.line, 3);
+  EXPECT_NE(d.message.find("(this line is indented with a tab: YAML indents with spaces)"), std::string::npos)
+      << d.format();
+}
+
 TEST(InputLimits, MinInputsIsCheckedPerGroup) {
   const char* yaml = R"(campaign: x
 tasks:

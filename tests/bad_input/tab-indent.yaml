@@ -1,0 +1,3 @@
+campaign: x
+tasks:
+	t: {stage: noop}

@@ -1,0 +1,7 @@
+campaign: x
+tasks:
+  t: {stage: noop}
+---
+campaign: y
+tasks:
+  u: {stage: noop}
