@@ -425,13 +425,15 @@ Json Reader::show(const std::string& key_prefix) {
     a["warnings"] = Json::parse(r.back().get<std::string>());
     doc["attempts"].push_back(a);
   }
-  auto res = run("SELECT result, attempt, created FROM result WHERE key = ?", {Json(key)});
+  auto res = run("SELECT result, attempt, created, inputs FROM result WHERE key = ?", {Json(key)});
   if (res.rows.empty()) {
     doc["result"] = nullptr;
   } else {
     doc["result"] = Json::parse(res.rows[0][0].get<std::string>());
     doc["result_attempt"] = res.rows[0][1];
     doc["result_created"] = res.rows[0][2];
+    const Json& inputs = res.rows[0][3];  // a partial result's inputs (docs/canonical-form.md)
+    doc["result_inputs"] = inputs.is_string() ? Json::parse(inputs.get<std::string>()) : Json(nullptr);
   }
   doc["rows"] = Json::object();
   for (auto& r : run("SELECT name FROM typed_table WHERE stage = ? ORDER BY name", {tr[0]}).rows) {

@@ -5,6 +5,7 @@
 
 #include "engine/cli/commands.hpp"
 #include "engine/cli/store_option.hpp"
+#include "engine/run/partial_inputs.hpp"
 #include "store/query.hpp"
 
 namespace dpiflow::cli {
@@ -25,6 +26,13 @@ std::string num(const Json& v, const char* unit) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.3g %s", v.get<double>(), unit);
   return buf;
+}
+
+// "    partial: computed from 8 of 9 inputs, ...\n" for a partial result, else "".
+std::string partial_line(const Json& d) {
+  if (!d.contains("result_inputs") || d["result_inputs"].is_null()) return "";
+  return "    partial: " + run::describe_partial(d["result_inputs"].dump()) +
+         "; the next run recomputes it once its inputs are complete\n";
 }
 
 std::string indent(const std::string& text, const std::string& pad) {
@@ -75,8 +83,8 @@ void print(const Json& d) {
   if (d["result"].is_null())
     o << "      (none)\n";
   else
-    o << "      (attempt #" << d["result_attempt"] << ", " << when(d["result_created"]) << ")\n    "
-      << indent(d["result"].dump(2), "    ") << "\n";
+    o << "      (attempt #" << d["result_attempt"] << ", " << when(d["result_created"]) << ")\n"
+      << partial_line(d) << "    " << indent(d["result"].dump(2), "    ") << "\n";
   o << "  rows" << (d["rows"].empty() ? "        (no typed tables)" : "") << "\n";
   for (const auto& [t, n] : d["rows"].items()) o << "    " << t << ": " << n << "\n";
   o << "  artefacts";

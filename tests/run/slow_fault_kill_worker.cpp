@@ -146,6 +146,12 @@ TEST(FaultKillWorker, EveryStageResumesToTheTablesOfAnUninterruptedRun) {
               "1");
     if (stage == "impact") {  // the surface ran on 8 of 9 impacts: recorded as partial, so is the dispersion
       EXPECT_EQ(sql(wf, "SELECT count(*) FROM result WHERE inputs IS NOT NULL"), "2");
+      const auto surface = sql(wf, "SELECT key FROM task WHERE stage = 'surface'");
+      auto show = dpiflow({"show", surface, "-w", wf});
+      EXPECT_NE(show.out.find("partial: computed from 8 of 9 inputs"), std::string::npos)
+          << show.out << show.err;
+      auto plan = dpiflow({"plan", wf});
+      EXPECT_NE(plan.out.find("partial result (computed from 8 of 9 inputs"), std::string::npos) << plan.out;
     }
 
     auto r2 = dpiflow({"run", wf, "-j", "2", "-q"});
