@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 
 #include "engine/run/partial_inputs.hpp"
@@ -62,6 +63,105 @@ struct StageCache {
   std::unordered_set<std::string> keys;  // of `tasks`
 };
 
+// Why a task that is not cached runs, from its nearest stored neighbour of the same stage: (the long reason
+// for --verbose, the short one the table counts).
+std::pair<std::string, std::string> neighbour_reason(const Workflow& wf, const TaskSpec& t,
+                                                     const StageCache& sc, const std::vector<char>& runs) {
+  const Flat mine = flat(t.params.json());
+  std::size_t best = SIZE_MAX, best_d = SIZE_MAX;
+  std::vector<std::string> best_paths;
+  for (std::size_t s = 0; s < sc.tasks.size(); ++s) {
+    auto paths = diff(mine, sc.flats[s], best_d);
+    const std::size_t dist = paths.size() + (sc.tasks[s].version != t.version ? 1 : 0);
+    if (dist < best_d) {
+      best_d = dist;
+      best = s;
+      best_paths = std::move(paths);
+      if (dist == 0) break;
+    }
+  }
+  const auto& nb = sc.tasks[best];
+  std::ostringstream why, sh;
+  if (nb.version != t.version) {
+    why << "version " << nb.version << " -> " << t.version;
+    sh << "stage version differs";
+  }
+  if (!best_paths.empty()) {
+    if (!why.str().empty()) {
+      why << "; ";
+      sh << "; ";
+    }
+    why << "parameters differ in";
+    sh << "parameters differ in";
+    for (std::size_t p = 0; p < best_paths.size(); ++p) {
+      const auto& path = best_paths[p];
+      why << (p ? ", " : " ") << path << " (" << value_at(sc.flats[best], path) << " -> "
+          << value_at(mine, path) << ")";
+      if (p < 4) sh << (p ? ", " : " ") << path;
+    }
+    if (best_paths.size() > 4) sh << ", ...";
+  }
+  if (nb.version == t.version && best_paths.empty()) {
+    std::string ups;
+    for (std::size_t u = 0; u < t.upstream.size(); ++u) {
+      auto it = wf.index.find(t.upstream[u]);
+      if (it != wf.index.end() && runs[it->second]) {
+        const std::string& un = u < t.upstream_names.size() ? t.upstream_names[u] : t.upstream[u];
+        if (ups.find(un) == std::string::npos) ups += (ups.empty() ? "" : ", ") + un;
+      }
+    }
+    why << "same parameters and version, different upstream keys"
+        << (ups.empty() ? "" : " (upstream to run: " + ups + ")");
+    sh << "upstream differs" << (ups.empty() ? "" : " (" + ups + ")");
+  }
+  return {why.str() + " vs cached " + nb.key.substr(0, 12), sh.str()};
+}
+
+// The plan's rows: one per task name, in the workflow's order (their stage from the first task).
+class PlanNames {
+ public:
+  PlanNames(const Workflow& wf, Plan& plan) : plan_(plan) {
+    for (const auto& nm : wf.task_names)
+      for (const auto& t : wf.tasks)
+        if (t.name == nm) {
+          of(t);
+          break;
+        }
+  }
+  PlanName& of(const TaskSpec& t) {
+    auto it = idx_.find(t.name);
+    if (it == idx_.end()) {
+      it = idx_.emplace(t.name, plan_.names.size()).first;
+      PlanName pn;
+      pn.name = t.name;
+      pn.stage = t.stage;
+      plan_.names.push_back(std::move(pn));
+    }
+    return plan_.names[it->second];
+  }
+
+ private:
+  Plan& plan_;
+  std::unordered_map<std::string, std::size_t> idx_;
+};
+
+// Totals and the estimate: median wall time of the stage's earlier attempts x tasks to run / jobs.
+void add_up(Plan& plan, PlanSource& src, std::size_t jobs) {
+  for (auto& pn : plan.names) {
+    plan.total += pn.total;
+    plan.cached += pn.cached;
+    plan.to_run += pn.to_run;
+    if (!pn.to_run) continue;
+    pn.median_wall_s = src.median_wall_s(pn.stage);
+    if (pn.median_wall_s) {
+      pn.estimate_s = *pn.median_wall_s * double(pn.to_run) / double(std::max<std::size_t>(1, jobs));
+      plan.estimate_s += pn.estimate_s;
+    } else {
+      plan.estimate_complete = false;
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> differing_paths(const Json& a, const Json& b) {
@@ -76,28 +176,9 @@ Plan make_plan(const Workflow& wf, PlanSource& src, const PlanOptions& opt) {
   for (const auto& t : wf.tasks) keys.push_back(t.key);
   const auto done = src.done_keys(keys);
   const auto partial = src.partial_results(keys);
+  PlanNames names(wf, plan);
 
-  std::unordered_map<std::string, std::size_t> name_idx;
-  auto name_of = [&](const TaskSpec& t) -> PlanName& {
-    auto it = name_idx.find(t.name);
-    if (it == name_idx.end()) {
-      it = name_idx.emplace(t.name, plan.names.size()).first;
-      PlanName pn;
-      pn.name = t.name;
-      pn.stage = t.stage;
-      plan.names.push_back(std::move(pn));
-    }
-    return plan.names[it->second];
-  };
-  // Keep the workflow's order of names: create them in file order first (their stage from the first task).
-  for (const auto& nm : wf.task_names)
-    for (const auto& t : wf.tasks)
-      if (t.name == nm) {
-        name_of(t);
-        break;
-      }
-
-  // Which tasks run: not cached, or forced by --rerun (and everything downstream of a forced task).
+  // Which tasks run: not cached (or only partially), or forced by --rerun (and everything downstream).
   std::vector<char> runs(n, 0), forced(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const auto& t = wf.tasks[i];
@@ -112,9 +193,21 @@ Plan make_plan(const Workflow& wf, PlanSource& src, const PlanOptions& opt) {
 
   std::unordered_map<std::string, StageCache> cache;
   std::unordered_map<std::string, std::size_t> examined;  // per name
+  auto stage_cache = [&](const std::string& stage) -> const StageCache& {
+    auto& sc = cache[stage];
+    if (!sc.loaded) {
+      sc.tasks = src.tasks_of_stage(stage);
+      for (const auto& s : sc.tasks) {
+        sc.flats.push_back(flat(s.params));
+        sc.keys.insert(s.key);
+      }
+      sc.loaded = true;
+    }
+    return sc;
+  };
   for (std::size_t i = 0; i < n; ++i) {
     const auto& t = wf.tasks[i];
-    PlanName& pn = name_of(t);
+    PlanName& pn = names.of(t);
     ++pn.total;
     PlanTask pt;
     pt.key = t.key;
@@ -131,96 +224,21 @@ Plan make_plan(const Workflow& wf, PlanSource& src, const PlanOptions& opt) {
                                                                    : "an upstream task is rerun (--rerun)";
       pt.reason = shortr;
     } else if (auto part = partial.find(t.key); part != partial.end()) {
-      shortr = "partial result (" + describe_partial(part->second) +
-               "): recomputed if its inputs differ now, else reused";
-      pt.reason = shortr;
+      shortr = pt.reason = "partial result (" + describe_partial(part->second) +
+                           "): recomputed if its inputs differ now, else reused";
+    } else if (const auto& sc = stage_cache(t.stage); sc.keys.count(t.key)) {
+      shortr = pt.reason = "no result yet (its earlier attempts failed or were cut short)";
+    } else if (sc.tasks.empty()) {
+      shortr = pt.reason = "no cached task of this stage";
+    } else if (!opt.verbose && ++examined[t.name] * sc.tasks.size() > opt.max_comparisons) {
+      shortr = pt.reason = "not examined (many tasks: use --verbose)";
     } else {
-      auto& sc = cache[t.stage];
-      if (!sc.loaded) {
-        sc.tasks = src.tasks_of_stage(t.stage);
-        for (const auto& s : sc.tasks) {
-          sc.flats.push_back(flat(s.params));
-          sc.keys.insert(s.key);
-        }
-        sc.loaded = true;
-      }
-      if (sc.keys.count(t.key)) {
-        shortr = pt.reason = "no result yet (its earlier attempts failed or were cut short)";
-      } else if (sc.tasks.empty()) {
-        shortr = pt.reason = "no cached task of this stage";
-      } else if (!opt.verbose && ++examined[t.name] * sc.tasks.size() > opt.max_comparisons) {
-        shortr = pt.reason = "not examined (many tasks: use --verbose)";
-      } else {
-        const Flat mine = flat(t.params.json());
-        std::size_t best = SIZE_MAX, best_d = SIZE_MAX;
-        std::vector<std::string> best_paths;
-        for (std::size_t s = 0; s < sc.tasks.size(); ++s) {
-          auto paths = diff(mine, sc.flats[s], best_d);
-          std::size_t dist = paths.size() + (sc.tasks[s].version != t.version ? 1 : 0);
-          if (dist < best_d) {
-            best_d = dist;
-            best = s;
-            best_paths = std::move(paths);
-            if (dist == 0) break;
-          }
-        }
-        const auto& nb = sc.tasks[best];
-        std::ostringstream why;
-        std::ostringstream sh;
-        if (nb.version != t.version) {
-          why << "version " << nb.version << " -> " << t.version;
-          sh << "stage version differs";
-        }
-        if (!best_paths.empty()) {
-          if (!why.str().empty()) {
-            why << "; ";
-            sh << "; ";
-          }
-          why << "parameters differ in";
-          sh << "parameters differ in";
-          for (std::size_t p = 0; p < best_paths.size(); ++p) {
-            const auto& path = best_paths[p];
-            why << (p ? ", " : " ") << path << " (" << value_at(sc.flats[best], path) << " -> "
-                << value_at(mine, path) << ")";
-            if (p < 4) sh << (p ? ", " : " ") << path;
-          }
-          if (best_paths.size() > 4) sh << ", ...";
-        }
-        if (nb.version == t.version && best_paths.empty()) {
-          std::string ups;
-          for (std::size_t u = 0; u < t.upstream.size(); ++u) {
-            auto it = wf.index.find(t.upstream[u]);
-            if (it != wf.index.end() && runs[it->second]) {
-              const std::string& un = u < t.upstream_names.size() ? t.upstream_names[u] : t.upstream[u];
-              if (ups.find(un) == std::string::npos) ups += (ups.empty() ? "" : ", ") + un;
-            }
-          }
-          why << "same parameters and version, different upstream keys"
-              << (ups.empty() ? "" : " (upstream to run: " + ups + ")");
-          sh << "upstream differs" << (ups.empty() ? "" : " (" + ups + ")");
-        }
-        pt.reason = why.str() + " vs cached " + nb.key.substr(0, 12);
-        shortr = sh.str();
-      }
+      std::tie(pt.reason, shortr) = neighbour_reason(wf, t, sc, runs);
     }
     ++pn.reasons[shortr];
     if (opt.verbose) pn.tasks.push_back(std::move(pt));
   }
-
-  for (auto& pn : plan.names) {
-    plan.total += pn.total;
-    plan.cached += pn.cached;
-    plan.to_run += pn.to_run;
-    if (pn.to_run) {
-      pn.median_wall_s = src.median_wall_s(pn.stage);
-      if (pn.median_wall_s) {
-        pn.estimate_s = *pn.median_wall_s * double(pn.to_run) / double(std::max<std::size_t>(1, opt.jobs));
-        plan.estimate_s += pn.estimate_s;
-      } else {
-        plan.estimate_complete = false;
-      }
-    }
-  }
+  add_up(plan, src, opt.jobs);
   return plan;
 }
 
