@@ -17,7 +17,7 @@
 #include "tests/cli/cli_util.hpp"
 
 namespace fs = std::filesystem;
-using dpiflow::testing::CampaignDir;
+using dpiflow::testing::ScratchDir;
 using dpiflow::testing::slurp_file;
 
 namespace {
@@ -150,7 +150,7 @@ void run_case(const Case& c) {
   ASSERT_FALSE(c.args.empty()) << "no `args:` line";
   ASSERT_NE(c.exit, -1) << "no `exit:` line";
   ASSERT_FALSE(c.messages.empty()) << "no `message:` line";
-  CampaignDir dir;
+  ScratchDir dir;
   const fs::path copy = fs::path(dir.path) / c.input.filename();
   fs::copy_file(c.input, copy);
   std::vector<std::string> args;

@@ -14,7 +14,7 @@ bool has(const std::string& text, const std::string& what) {
 }
 
 struct BadInput : ::testing::Test {
-  CampaignDir d;
+  ScratchDir d;
   CliResult validate_and_run(const std::string& yaml) {
     auto wf = d.file("bad.yaml", yaml);
     auto v = dpiflow({"run", wf});
@@ -71,7 +71,7 @@ TEST_F(BadInput, MissingCommandProgramIsAValidationError) {
 }
 
 TEST(CliInput, SqlWriteIsRefused) {
-  CampaignDir d;
+  ScratchDir d;
   auto wf = d.file("ok.yaml", "campaign: w\nstore: w.sqlite\ntasks:\n  a:\n    stage: noop\n");
   ASSERT_EQ(dpiflow({"run", wf, "-q"}).code, 0);
   for (const char* sql : {"DELETE FROM task", "UPDATE result SET result = '{}'", "DROP TABLE task",
@@ -87,7 +87,7 @@ TEST(CliInput, SqlWriteIsRefused) {
 }
 
 TEST(CliInput, SecondCoordinatorIsRefusedNamingTheFirst) {
-  CampaignDir d;
+  ScratchDir d;
   auto wf = d.file(
       "wf.yaml", "campaign: c\nstore: c.sqlite\ntasks:\n  a:\n    stage: noop\n    params: {sleep: 20 s}\n");
   Background first({"-q", "run", wf}, "", d.path);  // a global option first: the lock still names `run`

@@ -43,7 +43,7 @@ tasks:
 )";
 
 TEST(CliRun, RunsThenResumesFromCacheThenPlansAChange) {
-  CampaignDir d;
+  ScratchDir d;
   auto wf = d.file("wf.yaml", kDag);
   auto r = dpiflow({"run", wf, "-j", "2"});
   ASSERT_EQ(r.code, 0) << r.out << r.err;
@@ -82,7 +82,7 @@ TEST(CliRun, RunsThenResumesFromCacheThenPlansAChange) {
 // Two campaigns in one store: with -w, `status` and `query` show the workflow's campaign unless told
 // --all-campaigns (a workflow's results are what its header's commands print).
 TEST(CliRun, WorkflowOptionScopesStatusAndQueryToItsCampaign) {
-  CampaignDir d;
+  ScratchDir d;
   auto wa = d.file("a.yaml",
                    "campaign: ca\nstore: s.sqlite\ntasks:\n  t:\n    stage: noop\n    sweep: {x: [1, 2]}\n");
   auto wb = d.file(
@@ -111,7 +111,7 @@ TEST(CliRun, WorkflowOptionScopesStatusAndQueryToItsCampaign) {
 // `tradeoff` reads the workflow's campaign through the query layer: its columns are checked against the view
 // (exit 2 naming the column), a campaign without rows of the view gives the header and no rows.
 TEST(CliRun, TradeoffChecksItsColumnsAgainstTheView) {
-  CampaignDir d;
+  ScratchDir d;
   auto wa = d.file("a.yaml",
                    "campaign: ca\nstore: s.sqlite\ntasks:\n  t:\n    stage: noop\n    sweep: {x: [1, 2]}\n");
   ASSERT_EQ(dpiflow({"run", wa}).code, 0);
@@ -133,7 +133,7 @@ TEST(CliRun, TradeoffChecksItsColumnsAgainstTheView) {
 }
 
 TEST(CliRun, PlanExplainsWhyATaskRuns) {
-  CampaignDir d;
+  ScratchDir d;
   auto wf = d.file("wf.yaml", R"(campaign: p
 store: p.sqlite
 tasks:
@@ -165,7 +165,7 @@ tasks:
 }
 
 TEST(CliRun, FailedTaskGivesExitOneAndSkipsDependents) {
-  CampaignDir d;
+  ScratchDir d;
   auto wf = d.file("wf.yaml", R"(campaign: f
 store: f.sqlite
 tasks:
@@ -189,7 +189,7 @@ tasks:
 }
 
 TEST(CliRun, SigintStopsCleanlyWithExit130AndTheRunResumes) {
-  CampaignDir d;
+  ScratchDir d;
   auto wf = d.file("wf.yaml", R"(campaign: s
 store: s.sqlite
 tasks:
@@ -228,7 +228,7 @@ tasks:
 // the one that takes over after a crash, for the retry) still runs the image the run started with, so no
 // part of a run is computed by other code than the stage versions in its keys say.
 TEST(CliRun, AReplacementWorkerRunsTheCoordinatorsBinaryNotTheFileOnDisk) {
-  CampaignDir d;
+  ScratchDir d;
   const std::string exe = d.path + "/dpiflow";
   std::filesystem::copy_file(DPIFLOW_BIN, exe);
   auto wf = d.file("wf.yaml", R"(campaign: r
@@ -258,7 +258,7 @@ tasks:
 }
 
 TEST(CliRun, CommandDemoWorkflowRuns) {
-  CampaignDir d;
+  ScratchDir d;
   std::filesystem::create_directories(d.path + "/workflows/examples");
   for (const char* f : {"command-demo.yaml", "command-demo.sh"})
     std::filesystem::copy_file(std::string(DPIFLOW_SOURCE_DIR) + "/workflows/examples/" + f,

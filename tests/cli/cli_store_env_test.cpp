@@ -66,7 +66,7 @@ void expect_refused(const std::string& dir, const std::vector<std::string>& args
 }
 
 // A real store of two noop tasks, closed cleanly (no -wal, no -shm left).
-std::string make_store(const CampaignDir& d) {
+std::string make_store(const ScratchDir& d) {
   const auto wf = d.file("wf.yaml", kWorkflow);
   const auto r = dpiflow({"run", wf});
   EXPECT_EQ(r.code, 0) << r.out << r.err;
@@ -85,7 +85,7 @@ void set_user_version(const std::string& store, int v) {
 }
 
 TEST(CliStoreEnv, GarbageFileIsRefusedWithExit4AndNothingCreated) {
-  CampaignDir d;
+  ScratchDir d;
   d.file("wf.yaml", kWorkflow);
   std::string junk;
   for (int i = 0; i < 20; ++i) junk += "these bytes are not a database\n";
@@ -101,7 +101,7 @@ TEST(CliStoreEnv, GarbageFileIsRefusedWithExit4AndNothingCreated) {
 }
 
 TEST(CliStoreEnv, DirectoryIsRefusedWithExit4) {
-  CampaignDir d;
+  ScratchDir d;
   d.file("wf.yaml", kWorkflow);
   fs::create_directories(d.path + "/env.sqlite");
   const std::string what = "env.sqlite is a directory";
@@ -114,7 +114,7 @@ TEST(CliStoreEnv, DirectoryIsRefusedWithExit4) {
 }
 
 TEST(CliStoreEnv, NewerSchemaIsRefusedByEveryCommandNamingBothVersions) {
-  CampaignDir d;
+  ScratchDir d;
   const auto store = make_store(d);
   set_user_version(store, 99);
   const std::string what =
@@ -132,7 +132,7 @@ TEST(CliStoreEnv, NewerSchemaIsRefusedByEveryCommandNamingBothVersions) {
 }
 
 TEST(CliStoreEnv, ForeignSqliteFileIsRefusedBeforeTheLockIsTaken) {
-  CampaignDir d;
+  ScratchDir d;
   d.file("wf.yaml", kWorkflow);
   const auto store = d.path + "/env.sqlite";
   {
@@ -147,7 +147,7 @@ TEST(CliStoreEnv, ForeignSqliteFileIsRefusedBeforeTheLockIsTaken) {
 }
 
 TEST(CliStoreEnv, StoreBelowAFileIsRefusedWithExit4AndNothingCreated) {
-  CampaignDir d;
+  ScratchDir d;
   d.file("blocker", "a file where a directory should be\n");
   d.file("wf.yaml", "campaign: env\nstore: blocker/sub/env.sqlite\ntasks:\n  a:\n    stage: noop\n");
   expect_refused(d.path, {"run", "wf.yaml"}, 4, "blocker is not a directory");
@@ -156,7 +156,7 @@ TEST(CliStoreEnv, StoreBelowAFileIsRefusedWithExit4AndNothingCreated) {
 
 TEST(CliStoreEnv, StoreInAReadOnlyDirectoryIsRefusedWithExit4) {
   if (::geteuid() == 0) GTEST_SKIP() << "root writes into read-only directories";
-  CampaignDir d;
+  ScratchDir d;
   fs::create_directories(d.path + "/ro");
   d.file("wf.yaml", "campaign: env\nstore: ro/env.sqlite\ntasks:\n  a:\n    stage: noop\n");
   fs::permissions(d.path + "/ro", fs::perms::owner_read | fs::perms::owner_exec);
@@ -165,7 +165,7 @@ TEST(CliStoreEnv, StoreInAReadOnlyDirectoryIsRefusedWithExit4) {
 }
 
 TEST(CliStoreEnv, SqlTimeLimitStopsARunawayStatementWithExit2) {
-  CampaignDir d;
+  ScratchDir d;
   const auto store = make_store(d);
   const std::string forever =
       "WITH RECURSIVE c(x) AS (SELECT 1 UNION ALL SELECT x + 1 FROM c) SELECT count(*) FROM c";
@@ -192,7 +192,7 @@ TEST(CliStoreEnv, SqlTimeLimitStopsARunawayStatementWithExit2) {
 }
 
 TEST(CliStoreEnv, NegativeLimitIsRefusedWithExit2) {
-  CampaignDir d;
+  ScratchDir d;
   const auto store = make_store(d);
   expect_refused(d.path, {"query", "--store", store, "impact", "--limit", "-1"}, 2, "--limit");
   const auto zero = dpiflow({"query", "--store", store, "impact", "--limit", "0", "--format", "csv"});
@@ -200,7 +200,7 @@ TEST(CliStoreEnv, NegativeLimitIsRefusedWithExit2) {
 }
 
 TEST(CliStoreEnv, ARunRefusedBecauseTheStoreIsLockedChangesNothing) {
-  CampaignDir d;
+  ScratchDir d;
   const auto store = make_store(d);
   store::CoordinatorLock held(store + ".lock", store);  // as a running coordinator holds it
   expect_refused(d.path, {"run", "wf.yaml"}, 3, "env.sqlite is in use by ");
@@ -208,7 +208,7 @@ TEST(CliStoreEnv, ARunRefusedBecauseTheStoreIsLockedChangesNothing) {
 }
 
 TEST(CliStoreEnv, ReadOnlyCommandsLeaveNoWalOrShmBehind) {
-  CampaignDir d;
+  ScratchDir d;
   const auto store = make_store(d);
   const Snapshot before = snapshot(d.path);
   for (const std::vector<std::string>& args :

@@ -15,6 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include "../common/scratch_dir.hpp"
+
 namespace dpiflow::testing {
 
 struct CliResult {
@@ -28,23 +30,6 @@ inline std::string slurp_file(const std::string& p) {
   ss << in.rdbuf();
   return ss.str();
 }
-
-struct CampaignDir {
-  std::string path;
-  CampaignDir() {
-    char tmpl[] = "/tmp/dpiflow-cli-test-XXXXXX";
-    path = ::mkdtemp(tmpl);
-  }
-  ~CampaignDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-  std::string file(const std::string& name, const std::string& text) const {
-    std::string p = path + "/" + name;
-    std::ofstream(p) << text;
-    return p;
-  }
-};
 
 // Starts `exe` (DPIFLOW_BIN by default) with `args` in `cwd`, stdin from /dev/null, stdout/stderr into the
 // files `out`/`err` (no shell involved); returns the child's pid.
@@ -90,7 +75,7 @@ inline CliResult dpiflow(const std::vector<std::string>& args, const std::string
 // One scratch directory per test process, removed when the process exits (ctest runs every test in its own
 // process, so every test gets its own).
 inline std::filesystem::path scratch_dir() {
-  static const CampaignDir d;
+  static const ScratchDir d;
   return d.path;
 }
 

@@ -49,7 +49,7 @@ std::vector<std::string> normalised_rows(const std::string& text) {
 }
 
 TEST(QuickstartReport, TablesMatchTheStoreAndThePageCarriesTheFpfTable) {
-  CampaignDir d;
+  ScratchDir d;
   std::string wf = slurp_file(std::string(DPIFLOW_SOURCE_DIR) + "/workflows/quickstart.yaml");
   const std::regex store_line("\nstore: [^\n]*\n");
   ASSERT_TRUE(std::regex_search(wf, store_line)) << "workflows/quickstart.yaml names no store";

@@ -38,7 +38,7 @@ TEST(CommandStage, Sha256MatchesNistVectors) {
 }
 
 TEST(CommandStage, ProgramReadsInputOnStdinAndPrintsItsResult) {
-  TempDir d;
+  ScratchDir d;
   // Uses the params and the upstream result from the input document (python3 is not assumed: jq neither).
   auto script = d.file("add.sh",
                        "#!/bin/sh\n"
@@ -53,7 +53,7 @@ TEST(CommandStage, ProgramReadsInputOnStdinAndPrintsItsResult) {
 }
 
 TEST(CommandStage, ResultJsonInTheWorkDirectoryIsTheFallback) {
-  TempDir d;
+  ScratchDir d;
   auto script =
       d.file("w.sh", "#!/bin/sh\ncat >/dev/null\necho '{\"from\": \"file\"}' > result.json\n", true);
   auto out = run_cmd(Json{{"command", {script}}}, d.path);
@@ -61,7 +61,7 @@ TEST(CommandStage, ResultJsonInTheWorkDirectoryIsTheFallback) {
 }
 
 TEST(CommandStage, NonZeroExitAndBadOutputFail) {
-  TempDir d;
+  ScratchDir d;
   auto fail = d.file("f.sh", "#!/bin/sh\necho oops >&2\nexit 4\n", true);
   try {
     run_cmd(Json{{"command", {fail}}});
@@ -79,7 +79,7 @@ TEST(CommandStage, NonZeroExitAndBadOutputFail) {
 
 TEST(CommandStage, ProgramThatIgnoresStdinDoesNotHang) {
   // A big input document and a program that never reads it.
-  TempDir d;
+  ScratchDir d;
   auto script = d.file("q.sh", "#!/bin/sh\necho '{\"ok\": true}'\n", true);
   Json params{{"command", {script}}, {"blob", std::string(4 << 20, 'x')}};
   auto out = run_cmd(params);
@@ -87,7 +87,7 @@ TEST(CommandStage, ProgramThatIgnoresStdinDoesNotHang) {
 }
 
 TEST(CommandStage, VersionSuffixIsTheProgramHashAndFollowsItsContent) {
-  TempDir d;
+  ScratchDir d;
   const StageSpec* s = stages().find("command");
   auto p = d.file("v.sh", "#!/bin/sh\necho '{}'\n", true);
   Json params{{"command", {p}}};

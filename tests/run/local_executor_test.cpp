@@ -49,7 +49,7 @@ const Event* find(const std::vector<Event>& ev, const std::string& key) {
   return nullptr;
 }
 
-run::LocalExecutor make(const TempDir& d, std::size_t slots) {
+run::LocalExecutor make(const ScratchDir& d, std::size_t slots) {
   run::LocalExecutorOptions o;
   o.slots = slots;
   o.spool = d.path;
@@ -58,7 +58,7 @@ run::LocalExecutor make(const TempDir& d, std::size_t slots) {
 }
 
 TEST(LocalExecutor, RunsTasksAndReusesWorkers) {
-  TempDir d;
+  ScratchDir d;
   run::LocalExecutorOptions o{2, d.path, DPIFLOW_BIN, "", {}};
   run::LocalExecutor ex(o);
   for (int round = 0; round < 3; ++round) {
@@ -79,7 +79,7 @@ TEST(LocalExecutor, RunsTasksAndReusesWorkers) {
 }
 
 TEST(LocalExecutor, CrashFailsOnlyThatTaskAndTheWorkerIsReplaced) {
-  TempDir d;
+  ScratchDir d;
   run::LocalExecutorOptions o{2, d.path, DPIFLOW_BIN, "", {}};
   run::LocalExecutor ex(o);
   std::vector<run::Job> jobs;
@@ -107,7 +107,7 @@ TEST(LocalExecutor, CrashFailsOnlyThatTaskAndTheWorkerIsReplaced) {
 }
 
 TEST(LocalExecutor, TimeoutKillsTheWorkerGroup) {
-  TempDir d;
+  ScratchDir d;
   auto ex = make(d, 1);
   auto t0 = std::chrono::steady_clock::now();
   std::vector<run::Job> jobs;
@@ -127,7 +127,7 @@ TEST(LocalExecutor, TimeoutKillsTheWorkerGroup) {
 }
 
 TEST(LocalExecutor, NonFiniteResultFailsTheTask) {
-  TempDir d;
+  ScratchDir d;
   auto ex = make(d, 1);
   std::vector<run::Job> jobs;
   jobs.push_back(noop_job(d.path, "nan", 1, noop(0, {{"nan", true}})));
@@ -140,7 +140,7 @@ TEST(LocalExecutor, NonFiniteResultFailsTheTask) {
 }
 
 TEST(LocalExecutor, StageErrorIsNotRetryableAndCarriesStderr) {
-  TempDir d;
+  ScratchDir d;
   auto ex = make(d, 1);
   std::vector<run::Job> jobs;
   jobs.push_back(noop_job(d.path, "fail", 1, noop(0, {{"fail", true}})));
@@ -155,7 +155,7 @@ TEST(LocalExecutor, StageErrorIsNotRetryableAndCarriesStderr) {
 }
 
 TEST(LocalExecutor, WorkerKilledFromOutsideIsReportedAsCrash) {
-  TempDir d;
+  ScratchDir d;
   auto ex = make(d, 1);
   std::vector<run::Job> jobs;
   jobs.push_back(noop_job(d.path, "victim", 1, noop(0, {{"sleep", 30.0}})));
@@ -171,7 +171,7 @@ TEST(LocalExecutor, WorkerKilledFromOutsideIsReportedAsCrash) {
 }
 
 TEST(LocalExecutor, CancelAllKillsRunningWorkers) {
-  TempDir d;
+  ScratchDir d;
   auto ex = make(d, 2);
   std::vector<run::Job> jobs;
   jobs.push_back(noop_job(d.path, "c1", 1, noop(0, {{"sleep", 30.0}})));

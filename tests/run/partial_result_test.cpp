@@ -15,7 +15,7 @@ namespace {
 using store::AttemptStatus;
 
 struct Harness {
-  TempDir dir;
+  ScratchDir dir;
   FakeStore store{dir.path + "/spool"};
   run::SchedulerOptions opt;
   Harness() {
@@ -37,7 +37,7 @@ struct Harness {
 struct Campaign {
   WfBuilder b;
   std::string a1, a2, a3, g, d;
-  Campaign(const TempDir& dir, const std::string& marker) {
+  Campaign(const ScratchDir& dir, const std::string& marker) {
     auto script = dir.file("a1.sh",
                            "#!/bin/sh\ncat >/dev/null\n[ -e " + marker +
                                " ] || { echo no marker >&2; exit 3; }\necho '{\"sum\": 1}'\n",

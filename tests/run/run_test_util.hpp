@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/scratch_dir.hpp"
 #include "engine/workflow.hpp"
 #include "stages/registry.hpp"
 
@@ -21,24 +22,6 @@ inline const StageRegistry& stages() {
   }();
   return r;
 }
-
-struct TempDir {
-  std::string path;
-  TempDir() {
-    char tmpl[] = "/tmp/dpiflow-run-test-XXXXXX";
-    path = ::mkdtemp(tmpl);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-  std::string file(const std::string& name, const std::string& text, bool exec = false) const {
-    std::string p = path + "/" + name;
-    std::ofstream(p) << text;
-    if (exec) std::filesystem::permissions(p, std::filesystem::perms::owner_all);
-    return p;
-  }
-};
 
 // A key that is a valid file name and unique per (name, index).
 inline std::string fake_key(const std::string& name, int i) {

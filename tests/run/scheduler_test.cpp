@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 using store::AttemptStatus;
 
 struct Harness {
-  TempDir dir;
+  ScratchDir dir;
   FakeStore store{dir.path + "/spool"};
   run::SchedulerOptions opt;
   Harness() {

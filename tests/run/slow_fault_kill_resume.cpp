@@ -66,7 +66,7 @@ struct Db {
 };
 
 TEST(FaultKillResume, TwentyRandomKillsThenResumeEqualsAnUninterruptedRun) {
-  CampaignDir ref, fault;
+  ScratchDir ref, fault;
   auto ref_wf = ref.file("wf.yaml", kCampaign);
   auto t0 = std::chrono::steady_clock::now();
   auto r = dpiflow({"run", ref_wf, "-j", "2", "-q"});

@@ -124,7 +124,7 @@ std::string sql(const std::string& wf, const std::string& query) {
 }
 
 TEST(FaultKillWorker, EveryStageResumesToTheTablesOfAnUninterruptedRun) {
-  CampaignDir ref;
+  ScratchDir ref;
   const auto ref_wf = ref.file("wf.yaml", kCampaign);
   auto r0 = dpiflow({"run", ref_wf, "-j", "2", "-q"});
   ASSERT_EQ(r0.code, 0) << r0.out << r0.err;
@@ -133,7 +133,7 @@ TEST(FaultKillWorker, EveryStageResumesToTheTablesOfAnUninterruptedRun) {
 
   for (const std::string stage : {"coating", "impact", "surface", "inhaler", "dispersion"}) {
     SCOPED_TRACE("worker killed in stage " + stage);
-    CampaignDir d;
+    ScratchDir d;
     const auto wf = d.file("wf.yaml", kCampaign);
     ::setenv("DPIFLOW_FAULT_KILL_WORKER", (stage + ":" + d.path + "/killed").c_str(), 1);
     auto r1 = dpiflow({"run", wf, "-j", "2", "-q"});

@@ -17,7 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(SpoolFiles, KilledMidWriteLeavesNoHalfResult) {
-  TempDir d;
+  ScratchDir d;
   // A result big enough (~1.5 MB) that the write takes a while, so kills land inside it.
   run::ResultFile r;
   r.key = "bigkey";
@@ -63,7 +63,7 @@ TEST(SpoolFiles, KilledMidWriteLeavesNoHalfResult) {
 }
 
 TEST(SpoolFiles, TruncatedOrForeignResultIsRejected) {
-  TempDir d;
+  ScratchDir d;
   run::ResultFile r;
   r.key = "k1";
   r.attempt = 3;
@@ -152,7 +152,7 @@ TEST(SpoolFiles, MovingFormsWriteTheSameDocumentsAndTakeTheRows) {
 }
 
 TEST(SpoolFiles, StderrTailStartsAtALineBoundary) {
-  TempDir d;
+  ScratchDir d;
   std::string text;
   for (int i = 0; i < 1000; ++i) text += "line " + std::to_string(i) + "\n";
   auto p = d.file("x.stderr", text);
