@@ -389,4 +389,30 @@ std::string format_quantity(double si, const std::string& display_unit) {
   return out;
 }
 
+double to_display(double si, const std::string& display_unit) {
+  if (display_unit.empty()) return si;
+  auto u = parse_unit(display_unit, nullptr);
+  return u ? canonical_double(si / u->factor) : si;
+}
+
+std::string format_number(double v) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v < 0 ? "-inf" : "inf");
+  v = canonical_double(v);
+  if (v == 0) return "0";
+  // the shortest digits that read back as v, then fixed or scientific as %g would choose with that many
+  // significant digits (at least 6, so that 100 and 2000 stay fixed)
+  char sci[40];
+  auto r = std::to_chars(sci, sci + sizeof sci, v, std::chars_format::scientific);
+  const std::string s(sci, r.ptr);
+  const auto e = s.find('e');
+  int digits = 0;
+  for (std::size_t i = 0; i < e; ++i)
+    if (std::isdigit(static_cast<unsigned char>(s[i]))) ++digits;
+  const int exponent = std::stoi(s.substr(e + 1));
+  if (exponent < -4 || exponent >= std::max(digits, 6)) return s;
+  char fixed[400];
+  r = std::to_chars(fixed, fixed + sizeof fixed, v, std::chars_format::fixed);
+  return std::string(fixed, r.ptr);
+}
+
 }  // namespace dpiflow

@@ -28,4 +28,13 @@ double canonical_double(double v);
 std::string format_quantity(double si,
                             const std::string& display_unit);  // (not "si_value": a macro of <signal.h>)
 
+// An SI value expressed in `display_unit` (si / the unit's factor), rounded to 15 significant digits so that
+// to_display(1e-4, "um") == 100 exactly; the value itself when the unit is "" or unknown.
+double to_display(double si, const std::string& display_unit);
+
+// A number in %g style without truncation: up to 15 significant digits, trailing zeros trimmed, scientific
+// notation from 1e+06 on (unless more digits are needed) and below 1e-4: "100", "0.499", "1590", "1.59e-19",
+// "3.45e+09", "2147483647".
+std::string format_number(double v);
+
 }  // namespace dpiflow

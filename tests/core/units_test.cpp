@@ -141,3 +141,32 @@ TEST(Units, FormatQuantity) {
   EXPECT_EQ(format_quantity(1e-3, "L/min"), "60 L/min");
   EXPECT_EQ(format_quantity(0.25, ""), "0.25");
 }
+
+TEST(Units, ToDisplay) {
+  EXPECT_EQ(to_display(1e-4, "um"), 100.0);  // exactly, after rounding to 15 digits
+  EXPECT_EQ(to_display(std::numbers::pi / 4, "deg"), 45.0);
+  EXPECT_EQ(to_display(1e-3, "L/min"), 60.0);
+  EXPECT_EQ(to_display(0.4e-9, "nm"), 0.4);
+  EXPECT_EQ(to_display(3.45e9, ""), 3.45e9);
+  EXPECT_EQ(to_display(2.5, "no-such-unit"), 2.5);
+}
+
+TEST(Units, FormatNumber) {
+  EXPECT_EQ(format_number(100), "100");
+  EXPECT_EQ(format_number(2000), "2000");
+  EXPECT_EQ(format_number(0.499), "0.499");
+  EXPECT_EQ(format_number(0.0001), "0.0001");
+  EXPECT_EQ(format_number(1e-5), "1e-05");
+  EXPECT_EQ(format_number(1.59e-19), "1.59e-19");
+  EXPECT_EQ(format_number(3.45e9), "3.45e+09");
+  EXPECT_EQ(format_number(1e12), "1e+12");
+  EXPECT_EQ(format_number(200000), "200000");
+  EXPECT_EQ(format_number(1e6), "1e+06");
+  EXPECT_EQ(format_number(2147483647), "2147483647");  // more digits than 6: stays fixed, nothing lost
+  EXPECT_EQ(format_number(-2.5), "-2.5");
+  EXPECT_EQ(format_number(0), "0");
+  EXPECT_EQ(format_number(-0.0), "0");
+  EXPECT_EQ(format_number(1.0 / 3.0), "0.333333333333333");  // 15 significant digits
+  EXPECT_EQ(format_number(0.1 + 0.2), "0.3");
+  EXPECT_EQ(format_number(INFINITY), "inf");
+}
