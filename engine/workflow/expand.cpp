@@ -6,6 +6,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "engine/core/json_path.hpp"
 #include "engine/core/registry.hpp"
 #include "engine/core/units.hpp"
 #include "engine/workflow/canonical_json.hpp"
@@ -13,21 +14,6 @@
 
 namespace dpiflow::wf {
 namespace {
-
-// The value of `path` in a JSON document of nested objects, or null.
-const Json* json_path(const Json& doc, const std::string& path) {
-  const Json* cur = &doc;
-  std::size_t start = 0;
-  while (true) {
-    if (!cur->is_object()) return nullptr;
-    const std::size_t dot = path.find('.', start);
-    auto it = cur->find(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-    if (it == cur->end()) return nullptr;
-    cur = &*it;
-    if (dot == std::string::npos) return cur;
-    start = dot + 1;
-  }
-}
 
 // The value of `path` for a task: its labels first, then its canonical parameters (parsed from their text
 // into *params the first time they are needed).
@@ -37,7 +23,7 @@ const Json* value_at(const TaskSpec& t, const std::string& path, std::optional<J
     if (it != t.labels.end()) return &*it;
   }
   if (!params) params = t.params.json();
-  return json_path(*params, path);
+  return json_at(*params, path);
 }
 
 const Json* json_at(const Json& doc, const std::vector<std::string>& segs) {

@@ -4,23 +4,10 @@
 #include <cmath>
 #include <map>
 
+#include "engine/core/json_path.hpp"
+
 namespace dpiflow::dispersion {
 namespace {
-
-std::optional<double> number_at(const Json& doc, const std::string& dotted) {
-  const Json* node = &doc;
-  std::size_t start = 0;
-  while (true) {
-    const auto dot = dotted.find('.', start);
-    const std::string part = dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!node->is_object() || !node->contains(part)) return std::nullopt;
-    node = &(*node)[part];
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  if (node->is_number()) return node->get<double>();
-  return std::nullopt;
-}
 
 struct Cell {
   const std::string& where;

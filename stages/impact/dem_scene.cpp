@@ -7,6 +7,7 @@
 #include <random>
 #include <sstream>
 
+#include "engine/core/json_path.hpp"
 #include "engine/core/param_spec.hpp"
 #include "engine/core/registry.hpp"
 #include "engine/core/units.hpp"
@@ -472,12 +473,11 @@ StageOutput run_dem_scene(const StageInput& in, StageContext& ctx) {
   double dt = 0;
   StageOutput out;
   build_dem_scene(p, s, &dt, &out.warnings);
-  const bool contacts =
-      find_param(p, "outputs.contacts") ? find_param(p, "outputs.contacts")->get<bool>() : true;
+  const bool contacts = json_at(p, "outputs.contacts") ? json_at(p, "outputs.contacts")->get<bool>() : true;
   const bool final_state =
-      find_param(p, "outputs.final_state") ? find_param(p, "outputs.final_state")->get<bool>() : true;
-  const double vtk_dt = num_param(p, "outputs.vtk_interval", 0);
-  const Json* fmt = find_param(p, "outputs.vtk_format");
+      json_at(p, "outputs.final_state") ? json_at(p, "outputs.final_state")->get<bool>() : true;
+  const double vtk_dt = number_at(p, "outputs.vtk_interval", 0);
+  const Json* fmt = json_at(p, "outputs.vtk_format");
   const bool vtp = fmt && *fmt == "vtp";
   s.enable_contact_log(contacts);
   s.init(dt);

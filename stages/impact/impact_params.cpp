@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "engine/core/json_path.hpp"
 #include "engine/core/param_spec.hpp"
 #include "stages/impact/impact_model.hpp"
 #include "stages/impact/materials.hpp"
@@ -72,7 +73,7 @@ void shared_specs(std::vector<ParamSpec>& v) {
 }
 
 Json at(const Json& p, const std::string& path) {
-  const Json* j = find_param(p, path);
+  const Json* j = json_at(p, path);
   return j ? *j : Json();
 }
 
@@ -80,15 +81,15 @@ Body body(const Json& p, const std::string& g, const std::string& preset, bool r
           double h_min) {
   const Json m = material_presets()[preset];
   Body b;
-  b.diameter = num_param(p, g + ".diameter", 0);
-  b.density = num_param(p, g + ".density", m["density"].get<double>());
-  b.hamaker = num_param(p, g + ".hamaker", m["hamaker"].get<double>());
-  b.youngs = reduced ? e_reduced : num_param(p, g + ".youngs_modulus", m["youngs_modulus"].get<double>());
-  b.poisson = num_param(p, g + ".poisson", m["poisson"].get<double>());
-  b.friction = num_param(p, g + ".friction", m["friction"].get<double>());
-  b.rolling = num_param(p, g + ".rolling_friction", m["rolling_friction"].get<double>());
-  b.damping = num_param(p, g + ".damping", m["damping"].get<double>());
-  b.surface_energy = num_param(p, g + ".surface_energy", 0.0);
+  b.diameter = number_at(p, g + ".diameter", 0);
+  b.density = number_at(p, g + ".density", m["density"].get<double>());
+  b.hamaker = number_at(p, g + ".hamaker", m["hamaker"].get<double>());
+  b.youngs = reduced ? e_reduced : number_at(p, g + ".youngs_modulus", m["youngs_modulus"].get<double>());
+  b.poisson = number_at(p, g + ".poisson", m["poisson"].get<double>());
+  b.friction = number_at(p, g + ".friction", m["friction"].get<double>());
+  b.rolling = number_at(p, g + ".rolling_friction", m["rolling_friction"].get<double>());
+  b.damping = number_at(p, g + ".damping", m["damping"].get<double>());
+  b.surface_energy = number_at(p, g + ".surface_energy", 0.0);
   if (b.surface_energy <= 0) b.surface_energy = b.hamaker / (18 * std::numbers::pi * h_min * h_min);
   return b;
 }
@@ -98,26 +99,6 @@ std::vector<std::string> default_effects() {
 }
 
 }  // namespace
-
-const Json* find_param(const Json& params, const std::string& path) {
-  if (!params.is_object()) return nullptr;
-  if (params.contains(path)) return &params[path];
-  const Json* cur = &params;
-  std::size_t start = 0;
-  while (true) {
-    const auto dot = path.find('.', start);
-    const std::string seg = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!cur->is_object() || !cur->contains(seg)) return nullptr;
-    cur = &(*cur)[seg];
-    if (dot == std::string::npos) return cur;
-    start = dot + 1;
-  }
-}
-
-double num_param(const Json& params, const std::string& path, double fallback) {
-  const Json* j = find_param(params, path);
-  return (j && j->is_number()) ? j->get<double>() : fallback;
-}
 
 std::vector<ParamSpec> coating_param_specs() {
   std::vector<ParamSpec> v;
@@ -198,23 +179,23 @@ std::vector<ParamSpec> impact_param_specs() {
 CoatingConfig coating_config(const Json& p) {
   CoatingConfig c;
   const bool reduced = at(p, "stiffness") == "reduced";
-  const double er = num_param(p, "reduced_modulus", 1e8);
-  c.h_min = num_param(p, "h_min", 0.4e-9);
-  c.h_cut = num_param(p, "h_cut", 100e-9);
+  const double er = number_at(p, "reduced_modulus", 1e8);
+  c.h_min = number_at(p, "h_min", 0.4e-9);
+  c.h_cut = number_at(p, "h_cut", 100e-9);
   c.carrier = body(p, "carrier", "lactose", reduced, er, c.h_min);
   c.drug = body(p, "drug", "mannitol", reduced, er, c.h_min);
   if (c.carrier.diameter <= 0) c.carrier.diameter = 100e-6;
   if (c.drug.diameter <= 0) c.drug.diameter = 2e-6;
-  c.drug_count = static_cast<int>(num_param(p, "drug_count", 0));
+  c.drug_count = static_cast<int>(number_at(p, "drug_count", 0));
   if (c.drug_count <= 0) c.drug_count = default_drug_count(c.carrier.diameter, c.drug.diameter);
-  c.seed = static_cast<int>(num_param(p, "coating.seed", 1));
-  c.shell_factor = num_param(p, "coating.shell_factor", 10);
-  c.force_fraction = num_param(p, "coating.force_fraction", 0.05);
-  c.damping_rate = num_param(p, "coating.damping_rate", 1e6);
-  c.max_time = num_param(p, "coating.max_time", 200e-6);
+  c.seed = static_cast<int>(number_at(p, "coating.seed", 1));
+  c.shell_factor = number_at(p, "coating.shell_factor", 10);
+  c.force_fraction = number_at(p, "coating.force_fraction", 0.05);
+  c.damping_rate = number_at(p, "coating.damping_rate", 1e6);
+  c.max_time = number_at(p, "coating.max_time", 200e-6);
   const Json ad = at(p, "adhesion");
   c.adhesion = ad.is_string() ? ad.get<std::string>() : "vdw";
-  c.dt_factor = num_param(p, "dt_factor", 0.1);
+  c.dt_factor = number_at(p, "dt_factor", 0.1);
   return c;
 }
 
@@ -226,40 +207,40 @@ ImpactConfig impact_config(const Json& p) {
   bool jkr = false;
   for (const auto& e : c.effects) jkr = jkr || e == "jkr";
   c.coating.adhesion = jkr ? "jkr" : "vdw";
-  const int n = static_cast<int>(num_param(p, "drug_count", 0));
+  const int n = static_cast<int>(number_at(p, "drug_count", 0));
   if (n <= 0)
     c.coating.drug_count = std::max(
         1,
         static_cast<int>(std::lround(default_drug_count(c.coating.carrier.diameter, c.coating.drug.diameter) *
-                                     num_param(p, "drug_fraction_scale", 1.0))));
+                                     number_at(p, "drug_fraction_scale", 1.0))));
   const bool reduced = at(p, "stiffness") == "reduced";
-  c.wall = body(p, "wall", "wall", reduced, num_param(p, "reduced_modulus", 1e8), c.coating.h_min);
-  c.velocity = num_param(p, "velocity", 15);
-  c.angle = num_param(p, "angle", 45 * kDeg);
-  c.orientation = static_cast<int>(num_param(p, "orientation", 0));
-  c.shear_velocity = num_param(p, "shear_velocity", 20);
+  c.wall = body(p, "wall", "wall", reduced, number_at(p, "reduced_modulus", 1e8), c.coating.h_min);
+  c.velocity = number_at(p, "velocity", 15);
+  c.angle = number_at(p, "angle", 45 * kDeg);
+  c.orientation = static_cast<int>(number_at(p, "orientation", 0));
+  c.shear_velocity = number_at(p, "shear_velocity", 20);
   const Json fl = at(p, "flow");
   if (fl.is_string()) c.flow = fl.get<std::string>();
-  c.shear_layer = num_param(p, "shear_layer", 1e-3);
+  c.shear_layer = number_at(p, "shear_layer", 1e-3);
   const Json dm = at(p, "drag_model");
   if (dm.is_string()) c.drag_model = dm.get<std::string>();
   const Json cu = at(p, "cunningham");
   c.cunningham = cu.is_boolean() && cu.get<bool>();
-  c.dt_factor = num_param(p, "dt_factor", 0.1);
-  c.dt_fixed = num_param(p, "dt", 0);
+  c.dt_factor = number_at(p, "dt_factor", 0.1);
+  c.dt_fixed = number_at(p, "dt", 0);
   const Json dr = at(p, "dt_rule");
   if (dr.is_string()) c.dt_rule = dr.get<std::string>();
-  c.end_window = num_param(p, "end_window", 0.1e-3);
-  c.max_time = num_param(p, "max_time", 2e-3);
-  c.sample_interval = num_param(p, "sample_interval", 1e-6);
-  c.h_link = num_param(p, "h_link", 0.4e-9);
-  c.link_hysteresis = num_param(p, "link_hysteresis", 1e-9);
-  c.fine_size = num_param(p, "fine_size", 5e-6);
+  c.end_window = number_at(p, "end_window", 0.1e-3);
+  c.max_time = number_at(p, "max_time", 2e-3);
+  c.sample_interval = number_at(p, "sample_interval", 1e-6);
+  c.h_link = number_at(p, "h_link", 0.4e-9);
+  c.link_hysteresis = number_at(p, "link_hysteresis", 1e-9);
+  c.fine_size = number_at(p, "fine_size", 5e-6);
   const Json fb = at(p, "fine_basis");
   if (fb.is_string()) c.fine_basis = fb.get<std::string>();
-  c.launch_gap = num_param(p, "launch_gap", -1);
-  c.overlap_limit = num_param(p, "overlap_limit", 0.5);
-  c.pinch_overlap = num_param(p, "pinch_overlap", 0.2);
+  c.launch_gap = number_at(p, "launch_gap", -1);
+  c.overlap_limit = number_at(p, "overlap_limit", 0.5);
+  c.pinch_overlap = number_at(p, "pinch_overlap", 0.2);
   return c;
 }
 
@@ -269,15 +250,15 @@ Json coating_params_from_impact(const Json& p) {
   const ImpactConfig c = impact_config(p);
   for (const char* g : {"carrier", "drug"}) {
     Json b = Json::object();
-    const Json* src = find_param(p, g);
+    const Json* src = json_at(p, g);
     if (src && src->is_object()) b = *src;
     out[g] = b;
   }
   out["drug_count"] = c.coating.drug_count;
   out["adhesion"] = c.coating.adhesion;
   for (const char* k : {"stiffness", "reduced_modulus", "h_min", "h_cut", "dt_factor"})
-    if (const Json* j = find_param(p, k)) out[k] = *j;
-  if (const Json* j = find_param(p, "coating")) out["coating"] = *j;
+    if (const Json* j = json_at(p, k)) out[k] = *j;
+  if (const Json* j = json_at(p, "coating")) out["coating"] = *j;
   return out;
 }
 

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <numbers>
 
+#include "engine/core/json_path.hpp"
 #include "stages/impact/impact_model.hpp"
 #include "stages/impact/impact_params.hpp"
 #include "stages/impact/impact_stages.hpp"
@@ -160,7 +161,7 @@ StageSpec impact_stage() {
       {"impact_series", "impact_series_row", impact_view_params(), false, "time series of the fractions"}};
   s.prerequisite = Prerequisite{"coating", coating_params_from_impact};
   s.check = [](const Json& p, std::vector<Diagnostic>& problems) {
-    const Json* eff = find_param(p, "effects");
+    const Json* eff = json_at(p, "effects");
     if (eff && eff->is_array()) {
       bool hertz = false, jkr = false;
       for (const auto& e : *eff) {
@@ -172,7 +173,7 @@ StageSpec impact_stage() {
       if (!hertz && !jkr)
         problems.push_back({"", 0, 0, "effects", "an impact needs a normal law: add 'hertz' or 'jkr'"});
     }
-    if (num_param(p, "max_time", 2e-3) < num_param(p, "end_window", 1e-4))
+    if (number_at(p, "max_time", 2e-3) < number_at(p, "end_window", 1e-4))
       problems.push_back(
           {"", 0, 0, "max_time", "max_time is shorter than end_window: the run could never end stable"});
   };

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "engine/core/json_path.hpp"
 #include "engine/core/param_spec.hpp"
 #include "engine/core/units.hpp"
 #include "stages/dem/flow/lattice.hpp"
@@ -32,36 +33,20 @@ ParamSpec boolean(const std::string& path, bool def, const std::string& doc) {
   return make_param(path, ParamType::Bool, def, doc);
 }
 
-// Value at a dotted path in nested params (or under the flat key).
-const Json* find(const Json& params, const std::string& path) {
-  if (params.contains(path)) return &params.at(path);
-  const Json* cur = &params;
-  std::size_t pos = 0;
-  while (pos <= path.size()) {
-    const auto dot = path.find('.', pos);
-    const std::string key = path.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos);
-    if (!cur->is_object() || !cur->contains(key)) return nullptr;
-    cur = &cur->at(key);
-    if (dot == std::string::npos) break;
-    pos = dot + 1;
-  }
-  return cur;
-}
-
 double get_num(const Json& p, const std::string& path, double def) {
-  const Json* v = find(p, path);
+  const Json* v = json_at(p, path);
   if (!v || v->is_null()) return def;
   if (!v->is_number()) throw StageError("params." + path + ": expected a number");
   return v->get<double>();
 }
 std::string get_str(const Json& p, const std::string& path, const std::string& def) {
-  const Json* v = find(p, path);
+  const Json* v = json_at(p, path);
   if (!v || v->is_null()) return def;
   if (!v->is_string()) throw StageError("params." + path + ": expected a string");
   return v->get<std::string>();
 }
 bool get_bool(const Json& p, const std::string& path, bool def) {
-  const Json* v = find(p, path);
+  const Json* v = json_at(p, path);
   if (!v || v->is_null()) return def;
   if (!v->is_boolean()) throw StageError("params." + path + ": expected true or false");
   return v->get<bool>();
@@ -323,7 +308,7 @@ InhalerConfig config_from_params(const Json& p) {
   if (auto why = s.validate(); !why.empty()) throw StageError("params.flow: " + why);
 
   c.drag = c.gravity = c.saffman = c.magnus = c.turbulent_dispersion = false;
-  const Json* eff = find(p, "effects");
+  const Json* eff = json_at(p, "effects");
   const Json effects =
       eff && eff->is_array() ? *eff : Json::array({"drag", "gravity", "turbulent_dispersion"});
   for (const auto& e : effects) {

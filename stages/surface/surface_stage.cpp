@@ -10,6 +10,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "engine/core/json_path.hpp"
 #include "engine/core/param_spec.hpp"
 #include "stages/surface/expression.hpp"
 #include "stages/surface/fit.hpp"
@@ -26,20 +27,10 @@ const std::vector<std::string> kAllResponses = {"fpf_loaded", "rpf_loaded", "dpf
 const std::vector<std::string> kColumns = {"velocity_m_s", "angle_deg", "carrier_diameter_um"};
 const char* const kDefaultModel = "a + b*v + c*theta + d*v^2 + e*theta^2";
 
-// A value at a dotted path, nested ("carrier": {"diameter": ..}) or flat ("carrier.diameter": ..).
-const Json* at_path(const Json& doc, const std::string& path) {
-  if (!doc.is_object()) return nullptr;
-  if (doc.contains(path)) return &doc[path];
-  auto dot = path.find('.');
-  if (dot == std::string::npos) return nullptr;
-  auto head = path.substr(0, dot);
-  if (!doc.contains(head)) return nullptr;
-  return at_path(doc[head], path.substr(dot + 1));
-}
-
-double number_at(const UpstreamInput& u, const std::string& path, bool required) {
-  const Json* v = at_path(u.params, path);
-  if (!v) v = at_path(u.labels, path);
+// A number of an upstream task: its parameter at `path` (nested or flat), else its label.
+double upstream_number(const UpstreamInput& u, const std::string& path, bool required) {
+  const Json* v = json_at(u.params, path);
+  if (!v) v = json_at(u.labels, path);
   if (!v || !v->is_number()) {
     if (!required) return 0;
     throw StageError("surface: upstream task " + u.key.substr(0, 12) + " (" + u.name +
@@ -176,11 +167,11 @@ StageOutput run_surface(const StageInput& in, StageContext& ctx) {
   for (const auto& u : in.upstream) {
     Point pt;
     pt.key = u.key;
-    pt.v = number_at(u, "velocity", true);
-    pt.theta_deg = number_at(u, "angle", true) * 180.0 / std::numbers::pi;
-    pt.d_m = number_at(u, "carrier.diameter", true);
+    pt.v = upstream_number(u, "velocity", true);
+    pt.theta_deg = upstream_number(u, "angle", true) * 180.0 / std::numbers::pi;
+    pt.d_m = upstream_number(u, "carrier.diameter", true);
     pt.d_um = pt.d_m * 1e6;
-    pt.orientation = number_at(u, "orientation", false);
+    pt.orientation = upstream_number(u, "orientation", false);
     for (const auto& r : responses) {
       if (!u.result.contains(r) || !u.result[r].is_number())
         throw StageError("surface: impact task " + u.key.substr(0, 12) + " (v = " + short_num(pt.v) +
