@@ -2,6 +2,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "engine/core/param_spec.hpp"
 #include "engine/core/sha256.hpp"
 #include "stages/command/program.hpp"
 #include "stages/command/register.hpp"
@@ -99,11 +100,10 @@ void register_command_stages(StageRegistry& registry) {
   s.version = "1";
   s.doc = "Run an external program: input document as JSON on stdin, one JSON object (the result) on stdout";
   s.open_params = true;
-  ParamSpec cmd;
-  cmd.path = "command";
-  cmd.type = ParamType::StringList;
-  cmd.doc = "[program, arg, ...]; the program is looked up on PATH; its content hash is part of the version";
-  s.params.push_back(cmd);
+  s.params.push_back(param::text_list(
+      "command", nullptr, {},
+      "[program, arg, ...]; the program is looked up on PATH; its content hash is part of the "
+      "version"));
   s.check = [](const Json& params, std::vector<Diagnostic>& problems) {
     auto argv = command_of(params);
     if (argv.empty()) {

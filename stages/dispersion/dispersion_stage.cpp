@@ -13,10 +13,7 @@ namespace {
 using dispersion::carrier_columns;
 using dispersion::result_columns;
 
-ParamSpec param(std::string path, ParamType type, Json def, std::optional<double> lo,
-                std::optional<double> hi, std::string doc) {
-  return make_param(std::move(path), type, std::move(def), std::move(doc), "", "", {lo, hi});
-}
+using namespace dpiflow::param;
 
 std::vector<ColumnSpec> columns(const std::vector<std::string>& names,
                                 const std::vector<std::string>& integers,
@@ -70,22 +67,20 @@ void register_dispersion_stages(StageRegistry& registry) {
       "Join an inhaler collision log with the stage I surfaces (paper Eq. 6): FPF_loaded, FPF_emitted, "
       "device deposition per carrier size and flow rate";
   s.params = {
-      param("count_carrier_collisions", ParamType::Bool, false, {}, {},
-            "also walk carrier-carrier collisions through the surfaces (the paper counts carrier-wall "
-            "impacts only)"),
-      param(
-          "load_exponent", ParamType::Number, 3.0, 0.0, 6.0,
+      boolean("count_carrier_collisions", false,
+              "also walk carrier-carrier collisions through the surfaces (the paper counts carrier-wall "
+              "impacts only)"),
+      num("load_exponent", "", "", 3.0, 0.0, 6.0,
           "drug load of a carrier ~ D^load_exponent, the weight of its mean (3: drug count ~ D^3 at a fixed "
           "drug:carrier volume ratio)"),
-      param("bootstrap_samples", ParamType::Integer, 1000, 0.0, 100000.0,
-            "bootstrap resamples for the confidence intervals (0: no intervals)"),
-      param("confidence", ParamType::Number, 0.95, 0.5, 0.999, "confidence level of the intervals"),
-      param("seed", ParamType::Integer, 1, 0.0, 9007199254740992.0,
-            "seed of the bootstrap and surface redraws"),
-      param("surface_draws", ParamType::Integer, 50, 0.0, 10000.0,
-            "redraws of the surfaces from the stage I fit's residual scale, mixed into the bootstrap (0: "
-            "carriers "
-            "only)"),
+      integer("bootstrap_samples", 1000, 0.0, 100000.0,
+              "bootstrap resamples for the confidence intervals (0: no intervals)"),
+      num("confidence", "", "", 0.95, 0.5, 0.999, "confidence level of the intervals"),
+      integer("seed", 1, 0.0, 9007199254740992.0, "seed of the bootstrap and surface redraws"),
+      integer("surface_draws", 50, 0.0, 10000.0,
+              "redraws of the surfaces from the stage I fit's residual scale, mixed into the bootstrap (0: "
+              "carriers "
+              "only)"),
   };
 
   TableSpec result;

@@ -21,10 +21,7 @@ namespace {
 
 using dem::Vec3;
 
-ParamSpec spec(std::string path, ParamType t, std::string unit, std::string display, Json def,
-               std::string doc) {
-  return make_param(std::move(path), t, std::move(def), std::move(doc), std::move(unit), std::move(display));
-}
+using namespace dpiflow::param;
 
 // SI value of a JSON number or "quantity unit" string; records a problem and returns nullopt otherwise.
 std::optional<double> q(const Json& v, const std::string& unit, const std::string& path,
@@ -251,55 +248,35 @@ void write_vtk(const std::string& path, const dem::Particles& p, bool vtp) {
 
 std::vector<ParamSpec> dem_scene_param_specs() {
   std::vector<ParamSpec> v;
-  v.push_back(spec("materials", ParamType::Object, "", "", Json::object(), "named materials"));
-  v.push_back(spec("particles", ParamType::Object, "", "", Json::array(), "particles listed one by one"));
-  v.push_back(
-      spec("generate", ParamType::Object, "", "", Json::array(), "particles generated at random in boxes"));
-  v.push_back(spec("walls", ParamType::Object, "", "", Json::array(), "plane walls"));
-  v.push_back(spec("flow", ParamType::Object, "", "", Json::object(), "prescribed flow for drag"));
-  v.push_back(spec("effects", ParamType::StringList, "", "", Json::array({"hertz", "damping"}),
-                   "effects of the scene"));
-  v.back().choices = {"hertz", "jkr", "damping", "mindlin", "rolling", "vdw", "drag", "gravity"};
-  v.push_back(
-      spec("gravity", ParamType::NumberList, "m/s^2", "", Json::array({0.0, 0.0, -9.81}), "gravity vector"));
-  auto d = spec("duration", ParamType::Number, "s", "us", nullptr, "simulated time");
-  d.min = 0;
-  d.max = 10;
-  v.push_back(d);
-  auto dt = spec("dt", ParamType::Number, "s", "ns", 0.0, "fixed time step; 0 = derived");
-  dt.min = 0;
-  v.push_back(dt);
-  auto f = spec("dt_factor", ParamType::Number, "", "", 0.1, "derived step = dt_factor x Rayleigh time");
-  f.min = 1e-3;
-  f.max = 1;
-  v.push_back(f);
-  v.push_back(spec("dt_rule", ParamType::String, "", "", "launch",
+  v.push_back(object("materials", Json::object(), "named materials"));
+  v.push_back(object("particles", Json::array(), "particles listed one by one"));
+  v.push_back(object("generate", Json::array(), "particles generated at random in boxes"));
+  v.push_back(object("walls", Json::array(), "plane walls"));
+  v.push_back(object("flow", Json::object(), "prescribed flow for drag"));
+  v.push_back(text_list("effects", Json::array({"hertz", "damping"}),
+                        {"hertz", "jkr", "damping", "mindlin", "rolling", "vdw", "drag", "gravity"},
+                        "effects of the scene"));
+  v.push_back(number_list("gravity", "m/s^2", "", Json::array({0.0, 0.0, -9.81}), "gravity vector"));
+  v.push_back(num("duration", "s", "us", nullptr, 0.0, 10.0, "simulated time"));
+  v.push_back(num("dt", "s", "ns", 0.0, 0.0, std::nullopt, "fixed time step; 0 = derived"));
+  v.push_back(num("dt_factor", "", "", 0.1, 1e-3, 1.0, "derived step = dt_factor x Rayleigh time"));
+  v.push_back(text("dt_rule", "launch", {"launch", "adaptive"},
                    "derived step (dt = 0): launch = once, at expected_speed; adaptive = after every step, at "
                    "the largest speed of approach among the pairs in range (docs/impact.md, \"Time step\")"));
-  v.back().choices = {"launch", "adaptive"};
-  auto spc = spec("steps_per_contact", ParamType::Number, "", "", 30.0,
-                  "the derived step gives at least this many steps per Hertz contact time");
-  spc.min = 1;
-  spc.max = 1e6;
-  v.push_back(spc);
-  v.push_back(spec("h_min", ParamType::Number, "m", "nm", 0.4e-9, "vdW minimum separation"));
-  v.push_back(spec("h_cut", ParamType::Number, "m", "nm", 100e-9, "vdW cut-off"));
-  auto es = spec("expected_speed", ParamType::Number, "m/s", "", 0.0,
-                 "largest relative speed for the Hertz time-step check; 0 = twice the largest initial speed");
-  es.min = 0;
-  es.max = kMaxSceneSpeed;
-  v.push_back(es);
+  v.push_back(num("steps_per_contact", "", "", 30.0, 1.0, 1e6,
+                  "the derived step gives at least this many steps per Hertz contact time"));
+  v.push_back(num("h_min", "m", "nm", 0.4e-9, std::nullopt, std::nullopt, "vdW minimum separation"));
+  v.push_back(num("h_cut", "m", "nm", 100e-9, std::nullopt, std::nullopt, "vdW cut-off"));
   v.push_back(
-      spec("overlap_limit", ParamType::Number, "", "", 0.5, "guard: largest overlap / smaller radius"));
-  auto b = spec("outputs.final_state", ParamType::Bool, "", "", true,
-                "table dem_particle: final state of every particle");
-  v.push_back(b);
-  v.push_back(
-      spec("outputs.contacts", ParamType::Bool, "", "", true, "table dem_contact: history of every contact"));
-  v.push_back(
-      spec("outputs.vtk_interval", ParamType::Number, "s", "us", 0.0, "VTK snapshot interval; 0 = none"));
-  v.push_back(spec("outputs.vtk_format", ParamType::String, "", "", "legacy", "legacy (.vtk) or vtp"));
-  v.back().choices = {"legacy", "vtp"};
+      num("expected_speed", "m/s", "", 0.0, 0.0, kMaxSceneSpeed,
+          "largest relative speed for the Hertz time-step check; 0 = twice the largest initial speed"));
+  v.push_back(num("overlap_limit", "", "", 0.5, std::nullopt, std::nullopt,
+                  "guard: largest overlap / smaller radius"));
+  v.push_back(boolean("outputs.final_state", true, "table dem_particle: final state of every particle"));
+  v.push_back(boolean("outputs.contacts", true, "table dem_contact: history of every contact"));
+  v.push_back(num("outputs.vtk_interval", "s", "us", 0.0, std::nullopt, std::nullopt,
+                  "VTK snapshot interval; 0 = none"));
+  v.push_back(text("outputs.vtk_format", "legacy", {"legacy", "vtp"}, "legacy (.vtk) or vtp"));
   return v;
 }
 

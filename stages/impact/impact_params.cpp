@@ -13,19 +13,7 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180;
 
-ParamSpec num(std::string path, std::string unit, std::string display, Json def, std::optional<double> lo,
-              std::optional<double> hi, std::string doc) {
-  return make_param(std::move(path), ParamType::Number, std::move(def), std::move(doc), std::move(unit),
-                    std::move(display), {lo, hi});
-}
-ParamSpec integer(std::string path, Json def, std::optional<double> lo, std::optional<double> hi,
-                  std::string doc) {
-  return make_param(std::move(path), ParamType::Integer, std::move(def), std::move(doc), "", "", {lo, hi});
-}
-ParamSpec text(std::string path, std::string def, std::vector<std::string> choices, std::string doc) {
-  return make_param(std::move(path), ParamType::String, std::move(def), std::move(doc), "", "", {},
-                    std::move(choices));
-}
+using namespace dpiflow::param;
 
 // density, hamaker, E, nu, friction, rolling, damping, surface energy of one body; defaults from a preset
 void body_specs(std::vector<ParamSpec>& v, const std::string& g, const std::string& preset, bool with_size,
@@ -135,20 +123,11 @@ std::vector<ParamSpec> impact_param_specs() {
            "(u = 0 at the wall); uniform = shear_velocity everywhere [choice]"));
   v.push_back(num("shear_layer", "m", "um", 1e-3, 1e-6, 1e-2,
                   "height at which linear_shear reaches shear_velocity: 1 mm = shear rate 2e4 1/s [choice]"));
-  ParamSpec eff;
-  eff.path = "effects";
-  eff.type = ParamType::StringList;
-  eff.default_value = default_effects();
-  eff.choices = {"hertz", "jkr", "damping", "mindlin", "rolling", "vdw", "drag", "gravity"};
-  eff.doc = "effects of the impact scene";
-  v.push_back(eff);
+  v.push_back(text_list("effects", default_effects(),
+                        {"hertz", "jkr", "damping", "mindlin", "rolling", "vdw", "drag", "gravity"},
+                        "effects of the impact scene"));
   v.push_back(text("drag_model", "di_felice", {"di_felice", "schiller_naumann"}, "drag correlation"));
-  ParamSpec cun;
-  cun.path = "cunningham";
-  cun.type = ParamType::Bool;
-  cun.default_value = false;
-  cun.doc = "Cunningham slip correction of the drag";
-  v.push_back(cun);
+  v.push_back(boolean("cunningham", false, "Cunningham slip correction of the drag"));
   v.push_back(
       num("dt", "s", "ns", 0.0, 0.0, 1e-6, "fixed time step; 0 = derived (Rayleigh and Hertz criteria)"));
   v.push_back(text("dt_rule", "adaptive", {"adaptive", "launch"},

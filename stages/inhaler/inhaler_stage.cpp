@@ -18,20 +18,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-ParamSpec num(const std::string& path, const std::string& unit, const std::string& disp, Json def,
-              std::optional<double> mn, std::optional<double> mx, const std::string& doc) {
-  return make_param(path, ParamType::Number, std::move(def), doc, unit, disp, {mn, mx});
-}
-ParamSpec str(const std::string& path, const std::string& def, std::vector<std::string> choices,
-              const std::string& doc) {
-  return make_param(path, ParamType::String, def, doc, "", "", {}, std::move(choices));
-}
-ParamSpec integer(const std::string& path, long def, double mn, double mx, const std::string& doc) {
-  return make_param(path, ParamType::Integer, def, doc, "", "", {mn, mx});
-}
-ParamSpec boolean(const std::string& path, bool def, const std::string& doc) {
-  return make_param(path, ParamType::Bool, def, doc);
-}
+using namespace dpiflow::param;
 
 double get_num(const Json& p, const std::string& path, double def) {
   const Json* v = json_at(p, path);
@@ -87,7 +74,7 @@ std::vector<ParamSpec> schema() {
   p.push_back(
       num("carrier.diameter", "m", "um", 100e-6, 1e-6, 1e-3, "carrier diameter (median for log-normal)"));
   p.push_back(
-      str("carrier.distribution", "mono", {"mono", "uniform", "lognormal"}, "carrier size distribution"));
+      text("carrier.distribution", "mono", {"mono", "uniform", "lognormal"}, "carrier size distribution"));
   p.push_back(num("carrier.diameter_min", "m", "um", 70e-6, 1e-6, 1e-3,
                   "smallest carrier (uniform, log-normal clip)"));
   p.push_back(num("carrier.diameter_max", "m", "um", 130e-6, 1e-6, 1e-3,
@@ -96,7 +83,7 @@ std::vector<ParamSpec> schema() {
   p.push_back(
       num("carrier.density", "kg/m^3", "kg/m^3", 1590.0, 100.0, 20000.0, "carrier density (lactose 1590)"));
   p.push_back(integer("carrier.count", 1000, 1, 1e6, "number of carriers (paper: 1,000 and 8,000 agree)"));
-  p.push_back(str("carrier.material", "lactose", {}, "label of the carrier material (informational)"));
+  p.push_back(text("carrier.material", "lactose", {}, "label of the carrier material (informational)"));
   // geometry
   auto geo = [&](const std::string& k, double v, const std::string& doc) {
     p.push_back(num("geometry." + k, "m", "mm", v, 1e-5, 0.2, doc));
@@ -119,15 +106,9 @@ std::vector<ParamSpec> schema() {
   p.push_back(num("geometry.capsule_phase", "rad", "deg", 0.0, -2 * kPi, 2 * kPi, "capsule angle at t = 0"));
   // flow
   p.push_back(
-      str("flow.model", "swirl", {"swirl", "lattice"}, "flow field: analytic swirl or an imported lattice"));
-  {
-    ParamSpec f;
-    f.path = "flow.lattice_file";
-    f.type = ParamType::String;
-    f.default_value = "";
-    f.doc = "CSV x,y,z,Ux,Uy,Uz[,k,epsilon] (SI) for flow.model = lattice";
-    p.push_back(f);
-  }
+      text("flow.model", "swirl", {"swirl", "lattice"}, "flow field: analytic swirl or an imported lattice"));
+  p.push_back(
+      text("flow.lattice_file", "", {}, "CSV x,y,z,Ux,Uy,Uz[,k,epsilon] (SI) for flow.model = lattice"));
   p.push_back(num("flow.lattice_reference_velocity", "m/s", "m/s", 40.0, 1e-3, 1000.0,
                   "inlet velocity the lattice was computed for (rescaled to inlet_velocity)"));
   p.push_back(num("flow.core_radius", "m", "mm", s.core_radius, 1e-5, 0.1, "Lamb-Oseen core radius"));
@@ -151,19 +132,12 @@ std::vector<ParamSpec> schema() {
   p.push_back(num("flow.turbulence_intensity_barrel", "", "", s.turbulence_intensity_barrel, 0.0, 2.0,
                   "u'/U in the barrel"));
   // effects
-  {
-    ParamSpec e;
-    e.path = "effects";
-    e.type = ParamType::StringList;
-    e.default_value = Json::array({"drag", "gravity", "turbulent_dispersion"});
-    e.choices = kEffects;
-    e.doc = "forces on the carriers; an effect left out costs nothing";
-    p.push_back(e);
-  }
-  p.push_back(str("drag_model", "schiller_naumann", {"schiller_naumann", "di_felice"}, "drag correlation"));
+  p.push_back(text_list("effects", Json::array({"drag", "gravity", "turbulent_dispersion"}), kEffects,
+                        "forces on the carriers; an effect left out costs nothing"));
+  p.push_back(text("drag_model", "schiller_naumann", {"schiller_naumann", "di_felice"}, "drag correlation"));
   // collisions
-  p.push_back(str("collision.model", "impulse", {"impulse", "soft"},
-                  "carrier-wall impacts: hard-sphere impulse or soft Hertz contact sub-stepped"));
+  p.push_back(text("collision.model", "impulse", {"impulse", "soft"},
+                   "carrier-wall impacts: hard-sphere impulse or soft Hertz contact sub-stepped"));
   p.push_back(num("collision.restitution", "", "", d.restitution, 0.0, 1.0, "carrier-wall restitution"));
   p.push_back(num("collision.friction", "", "", d.friction, 0.0, 5.0, "carrier-wall friction coefficient"));
   p.push_back(num("collision.rolling_friction", "", "", d.rolling_friction, 0.0, 1.0,

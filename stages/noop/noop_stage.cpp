@@ -5,6 +5,7 @@
 #include <limits>
 #include <thread>
 
+#include "engine/core/param_spec.hpp"
 #include "stages/noop/register.hpp"
 
 namespace dpiflow {
@@ -41,30 +42,13 @@ void register_noop_stages(StageRegistry& registry) {
   s.name = "noop";
   s.version = "1";
   s.doc = "Does nothing (or fails, sleeps, crashes, returns NaN on request): for tests and benchmarks";
-  auto num = [](std::string path, std::string unit, Json def, std::optional<double> min, std::string doc) {
-    ParamSpec ps;
-    ps.path = std::move(path);
-    ps.type = ParamType::Number;
-    ps.unit = std::move(unit);
-    ps.default_value = std::move(def);
-    ps.min = min;
-    ps.doc = std::move(doc);
-    return ps;
-  };
-  auto flag = [](std::string path, std::string doc) {
-    ParamSpec ps;
-    ps.path = std::move(path);
-    ps.type = ParamType::Bool;
-    ps.default_value = false;
-    ps.doc = std::move(doc);
-    return ps;
-  };
-  s.params.push_back(
-      num("x", "", 0.0, std::nullopt, "a number carried into the result (result.sum adds upstream sums)"));
-  s.params.push_back(num("sleep", "s", 0.0, 0.0, "sleep this long before returning"));
-  s.params.push_back(flag("fail", "fail with a stage error (not retried)"));
-  s.params.push_back(flag("crash", "abort() the process running the task"));
-  s.params.push_back(flag("nan", "return NaN in the result (the engine must refuse it)"));
+  using namespace dpiflow::param;
+  s.params.push_back(num("x", "", "", 0.0, std::nullopt, std::nullopt,
+                         "a number carried into the result (result.sum adds upstream sums)"));
+  s.params.push_back(num("sleep", "s", "", 0.0, 0.0, std::nullopt, "sleep this long before returning"));
+  s.params.push_back(boolean("fail", false, "fail with a stage error (not retried)"));
+  s.params.push_back(boolean("crash", false, "abort() the process running the task"));
+  s.params.push_back(boolean("nan", false, "return NaN in the result (the engine must refuse it)"));
   s.run = run_noop;
   registry.add(std::move(s));
 }

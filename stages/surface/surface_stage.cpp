@@ -418,12 +418,6 @@ StageOutput run_surface(const StageInput& in, StageContext& ctx) {
   return out;
 }
 
-ParamSpec param(std::string path, ParamType type, Json def, std::string doc,
-                std::vector<std::string> choices = {}, std::string unit = "", std::string display = "") {
-  return make_param(std::move(path), type, std::move(def), std::move(doc), std::move(unit),
-                    std::move(display), {}, std::move(choices));
-}
-
 }  // namespace
 
 StageSpec surface_stage_spec() {
@@ -432,46 +426,33 @@ StageSpec surface_stage_spec() {
   // 2: the surface_grid table (the surfaces as the join evaluates them, for the report); fits unchanged.
   s.version = "2";
   s.doc = "Response surfaces f(v, theta) of the impact results per carrier diameter (fan-in, Ceres + QR)";
+  using namespace dpiflow::param;
   s.params = {
-      param("model", ParamType::String, kDefaultModel,
-            "model expression in the variables and named coefficients"),
-      param("models", ParamType::Object, Json::object(),
-            "per-response model overriding `model`, {fpf_loaded: \"...\"}"),
-      param("variables", ParamType::Object,
-            Json{{"v", "velocity_m_s"}, {"theta", "angle_deg"}, {"D", "carrier_diameter_um"}},
-            "model variable -> column (velocity_m_s, angle_deg, carrier_diameter_um)"),
-      param("responses", ParamType::StringList, kResponses, "responses to fit (the four fractions at least)",
-            kAllResponses),
-      param("loss", ParamType::String, "none", "robust loss against outlier runs",
-            {"none", "huber", "cauchy"}),
-      param("loss_scale", ParamType::Number, 0.01, "residual at which the robust loss starts to discount"),
-      param("bounds", ParamType::Object, Json::object(), "coefficient -> [lower, upper]"),
-      param("start", ParamType::Object, Json::object(),
-            "start values of a nonlinear model's coefficients (default 0)"),
-      param("weights", ParamType::String, "none",
-            "point weights: none, or 1/variance of the replicates at (v, theta)",
-            {"none", "inverse_variance"}),
-      param("consistency", ParamType::String, "project",
-            "joint consistency: projected at evaluation (aerosol + rpf + dpf = 1, 0 <= fpf <= aerosol)",
-            {"project"}),
-      param("out_of_domain", ParamType::String, "clamp",
-            "evaluation outside the data domain: clamp (counted) or refuse", {"clamp", "refuse"}),
-      param("threshold", ParamType::String, "auto",
-            "threshold velocity: auto (derived from the impact data) or given (threshold_velocity)",
-            {"auto", "given"}),
-      param("threshold_velocity", ParamType::Number, 0.0,
-            "impacts slower than this release nothing (threshold: given)", {}, "m/s", "m/s"),
-      param("release_level", ParamType::Number, 0.01,
-            "release fraction 1 - rpf that defines the auto threshold"),
-      param("cross_validation", ParamType::String, "loo", "cross-validation: loo, kfold or none",
-            {"loo", "kfold", "none"}),
-      param("cv_folds", ParamType::Integer, 5, "k of k-fold cross-validation"),
+      text("model", kDefaultModel, {}, "model expression in the variables and named coefficients"),
+      object("models", Json::object(), "per-response model overriding `model`, {fpf_loaded: \"...\"}"),
+      object("variables", Json{{"v", "velocity_m_s"}, {"theta", "angle_deg"}, {"D", "carrier_diameter_um"}},
+             "model variable -> column (velocity_m_s, angle_deg, carrier_diameter_um)"),
+      text_list("responses", kResponses, kAllResponses, "responses to fit (the four fractions at least)"),
+      text("loss", "none", {"none", "huber", "cauchy"}, "robust loss against outlier runs"),
+      num("loss_scale", "", "", 0.01, 0.0, std::nullopt,
+          "residual at which the robust loss starts to discount"),
+      object("bounds", Json::object(), "coefficient -> [lower, upper]"),
+      object("start", Json::object(), "start values of a nonlinear model's coefficients (default 0)"),
+      text("weights", "none", {"none", "inverse_variance"},
+           "point weights: none, or 1/variance of the replicates at (v, theta)"),
+      text("consistency", "project", {"project"},
+           "joint consistency: projected at evaluation (aerosol + rpf + dpf = 1, 0 <= fpf <= aerosol)"),
+      text("out_of_domain", "clamp", {"clamp", "refuse"},
+           "evaluation outside the data domain: clamp (counted) or refuse"),
+      text("threshold", "auto", {"auto", "given"},
+           "threshold velocity: auto (derived from the impact data) or given (threshold_velocity)"),
+      num("threshold_velocity", "m/s", "m/s", 0.0, 0.0, std::nullopt,
+          "impacts slower than this release nothing (threshold: given)"),
+      num("release_level", "", "", 0.01, 0.0, 1.0,
+          "release fraction 1 - rpf that defines the auto threshold"),
+      text("cross_validation", "loo", {"loo", "kfold", "none"}, "cross-validation: loo, kfold or none"),
+      integer("cv_folds", 5, 2.0, std::nullopt, "k of k-fold cross-validation"),
   };
-  s.params[5].min = 0;
-  s.params[12].min = 0;
-  s.params[13].min = 0;
-  s.params[13].max = 1;
-  s.params[15].min = 2;
   s.check = check_params;
   s.tables = {
       {"surface_fit",
