@@ -10,6 +10,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "engine/core/json_path.hpp"
 #include "engine/core/param_spec.hpp"
 #include "stages/surface/expression.hpp"
 #include "stages/surface/fit.hpp"
@@ -26,20 +27,10 @@ const std::vector<std::string> kAllResponses = {"fpf_loaded", "rpf_loaded", "dpf
 const std::vector<std::string> kColumns = {"velocity_m_s", "angle_deg", "carrier_diameter_um"};
 const char* const kDefaultModel = "a + b*v + c*theta + d*v^2 + e*theta^2";
 
-// A value at a dotted path, nested ("carrier": {"diameter": ..}) or flat ("carrier.diameter": ..).
-const Json* at_path(const Json& doc, const std::string& path) {
-  if (!doc.is_object()) return nullptr;
-  if (doc.contains(path)) return &doc[path];
-  auto dot = path.find('.');
-  if (dot == std::string::npos) return nullptr;
-  auto head = path.substr(0, dot);
-  if (!doc.contains(head)) return nullptr;
-  return at_path(doc[head], path.substr(dot + 1));
-}
-
-double number_at(const UpstreamInput& u, const std::string& path, bool required) {
-  const Json* v = at_path(u.params, path);
-  if (!v) v = at_path(u.labels, path);
+// A number of an upstream task: its parameter at `path` (nested or flat), else its label.
+double upstream_number(const UpstreamInput& u, const std::string& path, bool required) {
+  const Json* v = json_at(u.params, path);
+  if (!v) v = json_at(u.labels, path);
   if (!v || !v->is_number()) {
     if (!required) return 0;
     throw StageError("surface: upstream task " + u.key.substr(0, 12) + " (" + u.name +
@@ -176,11 +167,11 @@ StageOutput run_surface(const StageInput& in, StageContext& ctx) {
   for (const auto& u : in.upstream) {
     Point pt;
     pt.key = u.key;
-    pt.v = number_at(u, "velocity", true);
-    pt.theta_deg = number_at(u, "angle", true) * 180.0 / std::numbers::pi;
-    pt.d_m = number_at(u, "carrier.diameter", true);
+    pt.v = upstream_number(u, "velocity", true);
+    pt.theta_deg = upstream_number(u, "angle", true) * 180.0 / std::numbers::pi;
+    pt.d_m = upstream_number(u, "carrier.diameter", true);
     pt.d_um = pt.d_m * 1e6;
-    pt.orientation = number_at(u, "orientation", false);
+    pt.orientation = upstream_number(u, "orientation", false);
     for (const auto& r : responses) {
       if (!u.result.contains(r) || !u.result[r].is_number())
         throw StageError("surface: impact task " + u.key.substr(0, 12) + " (v = " + short_num(pt.v) +
@@ -427,12 +418,6 @@ StageOutput run_surface(const StageInput& in, StageContext& ctx) {
   return out;
 }
 
-ParamSpec param(std::string path, ParamType type, Json def, std::string doc,
-                std::vector<std::string> choices = {}, std::string unit = "", std::string display = "") {
-  return make_param(std::move(path), type, std::move(def), std::move(doc), std::move(unit),
-                    std::move(display), {}, std::move(choices));
-}
-
 }  // namespace
 
 StageSpec surface_stage_spec() {
@@ -441,46 +426,33 @@ StageSpec surface_stage_spec() {
   // 2: the surface_grid table (the surfaces as the join evaluates them, for the report); fits unchanged.
   s.version = "2";
   s.doc = "Response surfaces f(v, theta) of the impact results per carrier diameter (fan-in, Ceres + QR)";
+  using namespace dpiflow::param;
   s.params = {
-      param("model", ParamType::String, kDefaultModel,
-            "model expression in the variables and named coefficients"),
-      param("models", ParamType::Object, Json::object(),
-            "per-response model overriding `model`, {fpf_loaded: \"...\"}"),
-      param("variables", ParamType::Object,
-            Json{{"v", "velocity_m_s"}, {"theta", "angle_deg"}, {"D", "carrier_diameter_um"}},
-            "model variable -> column (velocity_m_s, angle_deg, carrier_diameter_um)"),
-      param("responses", ParamType::StringList, kResponses, "responses to fit (the four fractions at least)",
-            kAllResponses),
-      param("loss", ParamType::String, "none", "robust loss against outlier runs",
-            {"none", "huber", "cauchy"}),
-      param("loss_scale", ParamType::Number, 0.01, "residual at which the robust loss starts to discount"),
-      param("bounds", ParamType::Object, Json::object(), "coefficient -> [lower, upper]"),
-      param("start", ParamType::Object, Json::object(),
-            "start values of a nonlinear model's coefficients (default 0)"),
-      param("weights", ParamType::String, "none",
-            "point weights: none, or 1/variance of the replicates at (v, theta)",
-            {"none", "inverse_variance"}),
-      param("consistency", ParamType::String, "project",
-            "joint consistency: projected at evaluation (aerosol + rpf + dpf = 1, 0 <= fpf <= aerosol)",
-            {"project"}),
-      param("out_of_domain", ParamType::String, "clamp",
-            "evaluation outside the data domain: clamp (counted) or refuse", {"clamp", "refuse"}),
-      param("threshold", ParamType::String, "auto",
-            "threshold velocity: auto (derived from the impact data) or given (threshold_velocity)",
-            {"auto", "given"}),
-      param("threshold_velocity", ParamType::Number, 0.0,
-            "impacts slower than this release nothing (threshold: given)", {}, "m/s", "m/s"),
-      param("release_level", ParamType::Number, 0.01,
-            "release fraction 1 - rpf that defines the auto threshold"),
-      param("cross_validation", ParamType::String, "loo", "cross-validation: loo, kfold or none",
-            {"loo", "kfold", "none"}),
-      param("cv_folds", ParamType::Integer, 5, "k of k-fold cross-validation"),
+      text("model", kDefaultModel, {}, "model expression in the variables and named coefficients"),
+      object("models", Json::object(), "per-response model overriding `model`, {fpf_loaded: \"...\"}"),
+      object("variables", Json{{"v", "velocity_m_s"}, {"theta", "angle_deg"}, {"D", "carrier_diameter_um"}},
+             "model variable -> column (velocity_m_s, angle_deg, carrier_diameter_um)"),
+      text_list("responses", kResponses, kAllResponses, "responses to fit (the four fractions at least)"),
+      text("loss", "none", {"none", "huber", "cauchy"}, "robust loss against outlier runs"),
+      num("loss_scale", "", "", 0.01, 0.0, std::nullopt,
+          "residual at which the robust loss starts to discount"),
+      object("bounds", Json::object(), "coefficient -> [lower, upper]"),
+      object("start", Json::object(), "start values of a nonlinear model's coefficients (default 0)"),
+      text("weights", "none", {"none", "inverse_variance"},
+           "point weights: none, or 1/variance of the replicates at (v, theta)"),
+      text("consistency", "project", {"project"},
+           "joint consistency: projected at evaluation (aerosol + rpf + dpf = 1, 0 <= fpf <= aerosol)"),
+      text("out_of_domain", "clamp", {"clamp", "refuse"},
+           "evaluation outside the data domain: clamp (counted) or refuse"),
+      text("threshold", "auto", {"auto", "given"},
+           "threshold velocity: auto (derived from the impact data) or given (threshold_velocity)"),
+      num("threshold_velocity", "m/s", "m/s", 0.0, 0.0, std::nullopt,
+          "impacts slower than this release nothing (threshold: given)"),
+      num("release_level", "", "", 0.01, 0.0, 1.0,
+          "release fraction 1 - rpf that defines the auto threshold"),
+      text("cross_validation", "loo", {"loo", "kfold", "none"}, "cross-validation: loo, kfold or none"),
+      integer("cv_folds", 5, 2.0, std::nullopt, "k of k-fold cross-validation"),
   };
-  s.params[5].min = 0;
-  s.params[12].min = 0;
-  s.params[13].min = 0;
-  s.params[13].max = 1;
-  s.params[15].min = 2;
   s.check = check_params;
   s.tables = {
       {"surface_fit",
