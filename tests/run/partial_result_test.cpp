@@ -7,30 +7,11 @@
 #include "engine/run/local_executor.hpp"
 #include "engine/run/partial_inputs.hpp"
 #include "engine/run/scheduler.hpp"
-#include "fake_store.hpp"
-#include "run_test_util.hpp"
+#include "scheduler_harness.hpp"
 
 namespace dpiflow::testing {
 namespace {
 using store::AttemptStatus;
-
-struct Harness {
-  ScratchDir dir;
-  FakeStore store{dir.path + "/spool"};
-  run::SchedulerOptions opt;
-  Harness() {
-    opt.jobs = 2;
-    opt.progress = run::ProgressMode::Quiet;
-    opt.host = "testhost";
-  }
-  run::RunSummary run(const Workflow& wf) {
-    run::LocalExecutor local(run::LocalExecutorOptions{opt.jobs, store.spool_dir(), DPIFLOW_BIN, "", {}});
-    run::InlineExecutor inl;
-    run::Scheduler s(wf, stages(), store, {{"local", &local}, {"inline", &inl}}, opt);
-    return s.run();
-  }
-  double sum(const std::string& key) { return store.results.at(key).result.at("sum").get<double>(); }
-};
 
 // Three inputs (sums 1, 2, 4), the first a program that fails while `marker` is absent; a fan-in g
 // (min_inputs 2) sums them, d sums g.
