@@ -433,11 +433,12 @@ void Execution::loop() {
   };
   for (;;) {
     if (stop_requested()) break;
+    propagate();  // failures found while releasing (a task whose executor is missing)
     release_reused();
     submit_ready();
     if (n_running_ == 0 && !any_ready()) {
       flush();
-      if (!any_ready() && reused_now_.empty()) break;
+      if (!any_ready() && reused_now_.empty() && failed_now_.empty()) break;
       continue;
     }
     // Wait for events: never longer than until the batch must be flushed.

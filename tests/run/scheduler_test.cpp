@@ -315,5 +315,22 @@ TEST(Scheduler, UnknownExecutorFailsTheTaskWithAMessage) {
   (void)d;
 }
 
+// The same when the task becomes ready only after its upstream ran: its dependents are skipped, not left
+// waiting (counted as not run).
+TEST(Scheduler, UnknownExecutorAfterAnUpstreamSkipsItsDependents) {
+  Harness h;
+  WfBuilder b;
+  ExecPolicy p;
+  p.executor = "slurm";
+  auto a = b.add("a", "noop", noop(1));
+  auto x = b.add("x", "noop", noop(0), {a}, p);
+  b.add("y", "noop", noop(0), {x});
+  auto s = h.run(b.wf);
+  EXPECT_EQ(s.total.done, 1u) << s.format();
+  EXPECT_EQ(s.total.failed, 1u) << s.format();
+  EXPECT_EQ(s.total.skipped, 1u) << s.format();
+  EXPECT_EQ(s.total.not_run, 0u) << s.format();
+}
+
 }  // namespace
 }  // namespace dpiflow::testing
