@@ -135,7 +135,8 @@ std::int32_t Execution::tolerance(std::uint32_t i) const {
   return std::max<std::int32_t>(0, std::int32_t(t.upstream.size()) - t.min_inputs);
 }
 
-// The inputs record of task i if it started now (partial_inputs: "" = complete).
+// The inputs record task i would have if it started now (partial_inputs: "" = complete), from the
+// results' identities only; build_job records the same from the results it loads.
 std::string Execution::inputs_now(std::uint32_t i) {
   const auto& t = wf_.tasks[i];
   std::vector<std::string> usable;
@@ -248,11 +249,13 @@ Job Execution::build_job(std::uint32_t i) {
   job.input.stage = t.stage;
   job.input.key = t.key;
   job.input.params = t.params.json();
+  std::unordered_map<std::string, store::ResultIdentity> given;  // the upstream results the job is given
   for (std::size_t u = 0; u < t.upstream.size(); ++u) {
     const auto j = graph_.up[i][u];
     if (j != RunGraph::kOutside && (state_[j].st == St::Failed || state_[j].st == St::Skipped)) continue;
     auto stored = store_.load(t.upstream[u]);
     if (!stored) continue;  // tolerated missing input of a fan-in
+    given.emplace(t.upstream[u], store::ResultIdentity{stored->attempt, stored->inputs});
     UpstreamInput in;
     in.name = u < t.upstream_names.size() ? t.upstream_names[u] : stored->stage;
     in.stage = stored->stage;
@@ -264,6 +267,7 @@ Job Execution::build_job(std::uint32_t i) {
     in.artefact_dir = stored->artefact_dir;
     job.input.upstream.push_back(std::move(in));
   }
+  given_[i] = partial_inputs(t.upstream, given);
   return job;
 }
 
@@ -285,9 +289,9 @@ void Execution::submit_ready() {
       state_[i].start_unix = now_unix();
       store::AttemptInfo info = base_info(i, store::AttemptStatus::Running);
       info.end_unix = 0;
-      info.inputs = given_[i] = inputs_now(i);
-      starts.emplace_back(wf_.tasks[i].key, std::move(info));
       jobs.push_back(build_job(i));
+      info.inputs = given_[i];
+      starts.emplace_back(wf_.tasks[i].key, std::move(info));
       idx.push_back(i);
     }
     if (jobs.empty()) continue;

@@ -53,7 +53,7 @@ class Execution {
   void fail_for_good(std::uint32_t i, const std::string& error);
   // running
   store::AttemptInfo base_info(std::uint32_t i, store::AttemptStatus st) const;
-  Job build_job(std::uint32_t i);
+  Job build_job(std::uint32_t i);  // also sets given_[i] from the results it loads
   void submit_ready();
   void handle(Event& ev);
   void handle_finished(std::uint32_t i, Event& ev);
