@@ -10,10 +10,26 @@
 
 namespace dpiflow {
 
+// How a task goes to Slurm (`executor: {type: slurm, ...}`, docs/running.md "On a cluster"). Tasks whose
+// SlurmPolicy is equal share job arrays; "" / 0 = leave it to the cluster's defaults.
+struct SlurmPolicy {
+  std::string partition, account;
+  double time_s = 0;      // --time per array element (0: the task timeout x pack, else the default)
+  double mem_mb = 0;      // --mem per array element
+  int cpus_per_task = 0;  // --cpus-per-task
+  int max_running = 0;    // array throttle (--array=...%N); 0 = none
+  int pack = 1;           // tasks run one after another in one array element
+  std::vector<std::string> sbatch_options;  // passed to sbatch as they are
+  double retry_time_factor = 1;             // a retry after TIMEOUT asks for time_s x this
+  double retry_mem_factor = 1;              // a retry after OUT_OF_MEMORY asks for mem_mb x this
+  bool operator==(const SlurmPolicy&) const = default;
+};
+
 struct ExecPolicy {
   std::string executor = "local";  // "local" (child processes), "inline" (in the coordinator), "slurm"
   int retries = 0;                 // extra attempts after a failure (not after a bad-input error)
   double timeout_s = 0;            // 0 = none
+  SlurmPolicy slurm;               // executor "slurm" only
 };
 
 struct TaskSpec {
