@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <sstream>
 
 #include "engine/core/registry.hpp"
@@ -23,7 +26,8 @@ using wf::Node;
 using wf::NodeP;
 using wf::Problems;
 
-const std::vector<std::string> kTopKeys = {"campaign", "store", "description", "materials", "sets", "tasks"};
+const std::vector<std::string> kTopKeys = {"campaign",  "store", "description", "executor",
+                                           "materials", "sets",  "tasks"};
 const std::vector<std::string> kTaskKeys = {"stage",    "params",     "sweep",      "needs",
                                             "group_by", "match",      "executor",   "retries",
                                             "timeout",  "min_inputs", "description"};
@@ -106,7 +110,179 @@ std::optional<long long> int_value(const Node& n, Problems& problems, const std:
   return std::nullopt;
 }
 
-void parse_task(wf::ParsedWorkflow& pw, const Entry& te, const StageRegistry& registry, Problems& problems) {
+// ---- executor: `local` or {type: slurm, partition: ..., ...} (docs/workflow.md "Executor") ----------------
+
+const std::vector<std::string> kExecutorTypes = {"local", "inline", "slurm"};
+const std::vector<std::string> kExecutorKeys = {"type",
+                                                "partition",
+                                                "account",
+                                                "time",
+                                                "mem",
+                                                "cpus_per_task",
+                                                "max_running",
+                                                "pack",
+                                                "sbatch_options",
+                                                "retry_time_factor",
+                                                "retry_mem_factor"};
+
+// `type` (or the scalar form): one of kExecutorTypes, else a problem at n.
+std::optional<std::string> executor_type(const Node& n, Problems& problems, const std::string& what) {
+  if (n.kind != Node::Kind::Scalar || n.text.empty()) {
+    problems.add(&n, n.where, what + ": expected one of local, inline, slurm, got " + n.describe());
+    return std::nullopt;
+  }
+  if (std::find(kExecutorTypes.begin(), kExecutorTypes.end(), n.text) != kExecutorTypes.end()) return n.text;
+  const std::string h = nearest(n.text, kExecutorTypes);
+  problems.add(&n, n.where,
+               what + " '" + n.text + "' is not one of: local inline slurm" +
+                   (h.empty() ? "" : " (did you mean '" + h + "'?)"));
+  return std::nullopt;
+}
+
+std::optional<int> int_field(const Node& n, Problems& problems, const std::string& what, int min) {
+  auto v = int_value(n, problems, what, min);
+  if (!v) return std::nullopt;
+  if (*v > std::numeric_limits<int>::max()) {
+    problems.add(&n, n.where, what + " is too large, got " + n.text);
+    return std::nullopt;
+  }
+  return static_cast<int>(*v);
+}
+
+std::optional<double> factor_field(const Node& n, Problems& problems, const std::string& what) {
+  if (n.kind == Node::Kind::Scalar) {
+    const Json j = wf::scalar_json(n.text, n.quoted);
+    if (j.is_number()) {
+      const double v = j.get<double>();
+      if (std::isfinite(v) && v >= 1) return v;
+      problems.add(&n, n.where, what + " must be at least 1, got " + n.text);
+      return std::nullopt;
+    }
+  }
+  problems.add(&n, n.where, what + ": expected a number (at least 1), got " + n.describe());
+  return std::nullopt;
+}
+
+// A memory size in MB: NUMBER [K|M|G|T][B|iB], case-insensitive, binary multiples as Slurm's --mem takes them
+// (1 GB = 1024 MB, 1 KB = 1/1024 MB); a bare number is MB.
+std::optional<double> size_mb(const std::string& text) {
+  const auto first = text.find_first_not_of(' ');
+  if (first == std::string::npos || text.find_first_of("xX") != std::string::npos ||
+      !(std::isdigit(static_cast<unsigned char>(text[first])) || text[first] == '.' || text[first] == '-' ||
+        text[first] == '+'))
+    return std::nullopt;  // no hexadecimal, inf or nan
+  const char* begin = text.c_str() + first;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(begin, &end);
+  if (end == begin || errno == ERANGE || !std::isfinite(v)) return std::nullopt;
+  std::string unit(end);
+  while (!unit.empty() && unit.front() == ' ') unit.erase(unit.begin());
+  while (!unit.empty() && unit.back() == ' ') unit.pop_back();
+  for (auto& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  if (unit.empty()) return v;
+  double f = 0;
+  switch (unit[0]) {
+    case 'K':
+      f = 1.0 / 1024;
+      break;
+    case 'M':
+      f = 1;
+      break;
+    case 'G':
+      f = 1024;
+      break;
+    case 'T':
+      f = 1024.0 * 1024;
+      break;
+    default:
+      return std::nullopt;
+  }
+  const std::string rest = unit.substr(1);
+  if (!rest.empty() && rest != "B" && rest != "IB") return std::nullopt;
+  return v * f;
+}
+
+// Fills out.executor and out.slurm from `executor:` (scalar or mapping form); false if there were problems.
+// `what` names the executor in messages ("the executor of task 'a'").
+bool parse_executor(const Node& n, Problems& problems, const std::string& what, ExecPolicy& out) {
+  const std::size_t before = problems.total();
+  if (n.kind == Node::Kind::Scalar) {
+    if (auto s = executor_type(n, problems, "executor")) out.executor = *s;
+    return problems.total() == before;
+  }
+  if (!n.is_map()) {
+    problems.add(
+        &n, n.where,
+        "executor: expected local, inline, slurm or a mapping {type: slurm, ...}, got " + n.describe());
+    return false;
+  }
+  unknown_keys(problems, n, kExecutorKeys, what);
+  std::optional<std::string> type;
+  if (const Entry* t = n.find("type"))
+    type = executor_type(*t->value, problems, "executor type");
+  else
+    problems.add(&n, n.where, "executor: the mapping form needs `type:` (local, inline or slurm)");
+  SlurmPolicy sp;
+  for (const auto& e : n.map) {
+    if (e.key == "type" ||
+        std::find(kExecutorKeys.begin(), kExecutorKeys.end(), e.key) == kExecutorKeys.end())
+      continue;
+    const Node& v = *e.value;
+    if (type && *type != "slurm")
+      key_problem(problems, e,
+                  e.key + " applies to executor type slurm only (this executor is '" + *type + "')");
+    if (e.key == "partition" || e.key == "account") {
+      if (auto s = scalar_string(v, problems, e.key)) (e.key == "partition" ? sp.partition : sp.account) = *s;
+    } else if (e.key == "time") {
+      std::string err;
+      auto t = wf::quantity_of(v, "s", &err);
+      if (!t)
+        problems.add(
+            &v, v.where,
+            "time: " + (err.empty() ? "expected a duration such as '2 h', got " + v.describe() : err));
+      else if (!(*t > 0))
+        problems.add(&v, v.where, "time must be positive, got " + v.describe());
+      else
+        sp.time_s = *t;
+    } else if (e.key == "mem") {
+      std::optional<double> mb;
+      if (v.kind == Node::Kind::Scalar) mb = size_mb(v.text);
+      if (!mb)
+        problems.add(&v, v.where,
+                     "mem: expected a size such as '4 GB', '512 MB' or '4G' (a bare number is MB), got " +
+                         v.describe());
+      else if (!(*mb > 0))
+        problems.add(&v, v.where, "mem must be positive, got " + v.describe());
+      else
+        sp.mem_mb = *mb;
+    } else if (e.key == "cpus_per_task") {
+      if (auto i = int_field(v, problems, e.key, 1)) sp.cpus_per_task = *i;
+    } else if (e.key == "max_running") {
+      if (auto i = int_field(v, problems, e.key, 0)) sp.max_running = *i;
+    } else if (e.key == "pack") {
+      if (auto i = int_field(v, problems, e.key, 1)) sp.pack = *i;
+    } else if (e.key == "sbatch_options") {
+      if (!v.is_seq()) {
+        problems.add(&v, v.where, "sbatch_options: expected a list of strings, got " + v.describe());
+      } else {
+        for (const auto& c : v.seq)
+          if (auto s = scalar_string(*c, problems, "sbatch_options")) sp.sbatch_options.push_back(*s);
+      }
+    } else if (e.key == "retry_time_factor") {
+      if (auto f = factor_field(v, problems, e.key)) sp.retry_time_factor = *f;
+    } else if (e.key == "retry_mem_factor") {
+      if (auto f = factor_field(v, problems, e.key)) sp.retry_mem_factor = *f;
+    }
+  }
+  if (problems.total() != before || !type) return false;
+  out.executor = *type;
+  out.slurm = std::move(sp);
+  return true;
+}
+
+void parse_task(wf::ParsedWorkflow& pw, const Entry& te, const StageRegistry& registry,
+                const ExecPolicy& default_policy, Problems& problems) {
   wf::TaskDecl d;
   d.name = te.key;
   d.node = te.value;
@@ -209,17 +385,14 @@ void parse_task(wf::ParsedWorkflow& pw, const Entry& te, const StageRegistry& re
         "match pairs the tasks of the first entry of `needs` with those of the others: list at least two");
     d.ok = false;
   }
+  d.policy.executor = default_policy.executor;
+  d.policy.slurm = default_policy.slurm;
   if (const Entry* e = t.find("executor")) {
-    if (auto s = scalar_string(*e->value, problems, "executor")) {
-      static const std::vector<std::string> kinds = {"local", "inline", "slurm"};
-      if (std::find(kinds.begin(), kinds.end(), *s) == kinds.end()) {
-        std::string h = nearest(*s, kinds);
-        problems.add(e->value.get(), e->value->where,
-                     "executor '" + *s + "' is not one of: local inline slurm" +
-                         (h.empty() ? "" : " (did you mean '" + h + "'?)"));
-      } else {
-        d.policy.executor = *s;
-      }
+    // the task's own executor replaces the campaign's as a whole (type and every Slurm option)
+    ExecPolicy own;
+    if (parse_executor(*e->value, problems, "the executor of task '" + d.name + "'", own)) {
+      d.policy.executor = own.executor;
+      d.policy.slurm = own.slurm;
     }
   }
   if (const Entry* r = t.find("retries"))
@@ -360,6 +533,9 @@ Workflow parse_workflow(const std::string& yaml_text, const std::string& file_la
                          m.key + "' must be a mapping of parameters, got " + m.value->describe());
     (block == std::string("materials") ? pw.named.materials : pw.named.sets) = e->value;
   }
+  ExecPolicy default_policy;  // executor and slurm only: retries and timeout are per task
+  if (const Entry* e = root.find("executor"))
+    parse_executor(*e->value, problems, "the workflow's executor", default_policy);
   const Entry* tasks = root.find("tasks");
   if (!tasks) {
     problems.add(&root, "tasks", "missing `tasks:` (a mapping of task name: {stage: ..., ...})");
@@ -368,7 +544,7 @@ Workflow parse_workflow(const std::string& yaml_text, const std::string& file_la
                  "tasks: expected a non-empty mapping of task name: {stage: ...}");
   } else {
     for (const auto& te : tasks->value->map) {
-      parse_task(pw, te, registry, problems);
+      parse_task(pw, te, registry, default_policy, problems);
       out.task_names.push_back(te.key);
     }
   }

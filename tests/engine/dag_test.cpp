@@ -147,6 +147,177 @@ tasks:
   EXPECT_EQ(seen.size(), 4u);
 }
 
+TEST(Expand, ExecutorScalarAndMappingForms) {
+  const char* yaml = R"(campaign: ex
+tasks:
+  plain:
+    stage: surface
+    executor: slurm
+  full:
+    stage: surface
+    params: {model: a + b*v}
+    retries: 1
+    timeout: 10 min
+    executor:
+      type: slurm
+      partition: gpu
+      account: proj42
+      time: 90 min
+      mem: 2 GB
+      cpus_per_task: 4
+      max_running: 50
+      pack: 8
+      sbatch_options: [--exclusive, "--constraint=haswell"]
+      retry_time_factor: 2
+      retry_mem_factor: 1.5
+  small:
+    stage: surface
+    params: {model: a}
+    executor: {type: slurm, mem: 512, time: 3600}
+  units:
+    stage: surface
+    params: {model: b}
+    executor: {type: slurm, mem: 4G, time: 2 h}
+  mb:
+    stage: surface
+    params: {model: c}
+    executor: {type: slurm, mem: 500M}
+  local:
+    stage: surface
+    params: {model: d}
+    executor: {type: inline}
+)";
+  const auto w = fake::parse(yaml);
+  auto one = [&](const std::string& name) {
+    const auto ts = fake::tasks_named(w, name);
+    EXPECT_EQ(ts.size(), 1u) << name;
+    return ts.empty() ? ExecPolicy{} : ts[0]->policy;
+  };
+  const ExecPolicy plain = one("plain");
+  EXPECT_EQ(plain.executor, "slurm");
+  EXPECT_EQ(plain.slurm, SlurmPolicy{});  // the scalar form leaves every option to the cluster
+
+  const ExecPolicy full = one("full");
+  EXPECT_EQ(full.executor, "slurm");
+  EXPECT_EQ(full.retries, 1);
+  EXPECT_DOUBLE_EQ(full.timeout_s, 600);
+  EXPECT_EQ(full.slurm.partition, "gpu");
+  EXPECT_EQ(full.slurm.account, "proj42");
+  EXPECT_DOUBLE_EQ(full.slurm.time_s, 5400);  // 90 min
+  EXPECT_DOUBLE_EQ(full.slurm.mem_mb, 2048);  // 2 GB: binary, as Slurm's --mem counts
+  EXPECT_EQ(full.slurm.cpus_per_task, 4);
+  EXPECT_EQ(full.slurm.max_running, 50);
+  EXPECT_EQ(full.slurm.pack, 8);
+  EXPECT_EQ(full.slurm.sbatch_options, (std::vector<std::string>{"--exclusive", "--constraint=haswell"}));
+  EXPECT_DOUBLE_EQ(full.slurm.retry_time_factor, 2);
+  EXPECT_DOUBLE_EQ(full.slurm.retry_mem_factor, 1.5);
+
+  const ExecPolicy small = one("small");
+  EXPECT_DOUBLE_EQ(small.slurm.mem_mb, 512);   // a bare number is MB
+  EXPECT_DOUBLE_EQ(small.slurm.time_s, 3600);  // a bare number is seconds
+  EXPECT_EQ(small.slurm.pack, 1);
+  EXPECT_DOUBLE_EQ(small.slurm.retry_time_factor, 1);
+  const ExecPolicy units = one("units");
+  EXPECT_DOUBLE_EQ(units.slurm.mem_mb, 4096);
+  EXPECT_DOUBLE_EQ(units.slurm.time_s, 7200);
+  EXPECT_DOUBLE_EQ(one("mb").slurm.mem_mb, 500);
+  EXPECT_EQ(one("local").executor, "inline");
+  EXPECT_EQ(one("local").slurm, SlurmPolicy{});
+}
+
+TEST(Expand, CampaignExecutorIsTheDefaultAndATasksOwnReplacesIt) {
+  const char* yaml = R"(campaign: ex
+executor:
+  type: slurm
+  partition: batch
+  account: proj42
+  pack: 4
+tasks:
+  inherits:
+    stage: impact
+    params: {carrier.diameter: 100 um, velocity: 5}
+  local:
+    stage: surface
+    executor: local
+  other:
+    stage: surface
+    params: {model: a}
+    executor: {type: slurm, partition: gpu}
+)";
+  const auto w = fake::parse(yaml);
+  const auto inh = fake::tasks_named(w, "inherits");
+  ASSERT_EQ(inh.size(), 1u);
+  EXPECT_EQ(inh[0]->policy.executor, "slurm");
+  EXPECT_EQ(inh[0]->policy.slurm.partition, "batch");
+  EXPECT_EQ(inh[0]->policy.slurm.account, "proj42");
+  EXPECT_EQ(inh[0]->policy.slurm.pack, 4);
+  // the prerequisite (coating) runs under the policy of the task that needs it
+  const auto coat = fake::tasks_named(w, "coating");
+  ASSERT_EQ(coat.size(), 1u);
+  EXPECT_EQ(coat[0]->policy.executor, "slurm");
+  EXPECT_EQ(coat[0]->policy.slurm, inh[0]->policy.slurm);
+  const auto loc = fake::tasks_named(w, "local");
+  ASSERT_EQ(loc.size(), 1u);
+  EXPECT_EQ(loc[0]->policy.executor, "local");
+  EXPECT_EQ(loc[0]->policy.slurm, SlurmPolicy{});
+  // whole replacement, not a merge: `other` keeps none of the campaign's account or pack
+  const auto oth = fake::tasks_named(w, "other");
+  ASSERT_EQ(oth.size(), 1u);
+  EXPECT_EQ(oth[0]->policy.executor, "slurm");
+  EXPECT_EQ(oth[0]->policy.slurm.partition, "gpu");
+  EXPECT_EQ(oth[0]->policy.slurm.account, "");
+  EXPECT_EQ(oth[0]->policy.slurm.pack, 1);
+}
+
+TEST(Expand, ExecutorPolicyIsNotPartOfTheTaskKeys) {
+  const char* tasks = R"(tasks:
+  impact:
+    stage: impact
+    params: {carrier.diameter: 100 um}
+    sweep: {velocity: [5, 10]}
+  surface:
+    stage: surface
+    needs: impact
+    group_by: carrier.diameter
+)";
+  const char* with_slurm = R"(tasks:
+  impact:
+    stage: impact
+    params: {carrier.diameter: 100 um}
+    sweep: {velocity: [5, 10]}
+    retries: 3
+    timeout: 1 h
+    executor:
+      type: slurm
+      partition: gpu
+      time: 2 h
+      mem: 8 GB
+      cpus_per_task: 2
+      pack: 16
+      sbatch_options: [--exclusive]
+      retry_mem_factor: 2
+  surface:
+    stage: surface
+    needs: impact
+    group_by: carrier.diameter
+    executor: inline
+)";
+  const auto a = fake::parse(std::string("campaign: k\n") + tasks);
+  const auto b = fake::parse(std::string("campaign: k\n") + with_slurm);
+  const auto c =
+      fake::parse(std::string("campaign: k\nexecutor: {type: slurm, account: x, max_running: 3}\n") + tasks);
+  ASSERT_EQ(a.tasks.size(), 4u);  // 2 impacts, their coating, 1 surface
+  ASSERT_EQ(b.tasks.size(), a.tasks.size());
+  ASSERT_EQ(c.tasks.size(), a.tasks.size());
+  for (std::size_t i = 0; i < a.tasks.size(); ++i) {
+    EXPECT_EQ(a.tasks[i].key, b.tasks[i].key) << a.tasks[i].name;
+    EXPECT_EQ(a.tasks[i].key, c.tasks[i].key) << a.tasks[i].name;
+    EXPECT_EQ(a.tasks[i].upstream, b.tasks[i].upstream);
+  }
+  EXPECT_EQ(fake::tasks_named(b, "impact")[0]->policy.slurm.pack, 16);  // the policies did differ
+  EXPECT_EQ(fake::tasks_named(c, "surface")[0]->policy.slurm.max_running, 3);
+}
+
 TEST(Expand, StorePaths) {
   auto r = fake::registry();
   const char* abs = "campaign: c\nstore: /data/x.sqlite\ntasks: {a: {stage: surface}}\n";

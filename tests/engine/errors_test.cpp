@@ -267,3 +267,85 @@ tasks:
     EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 4);
   }
 }
+
+TEST(BadInput, ExecutorMappingForm) {
+  const char* yaml = R"(campaign: x
+executor: {type: slurm, partiton: gpu}
+tasks:
+  a:
+    stage: surface
+    executor: {type: slrum}
+  b:
+    stage: surface
+    executor:
+      type: local
+      partition: gpu
+  c:
+    stage: surface
+    executor:
+      type: slurm
+      pack: 0
+      max_running: -1
+      sbatch_options: --exclusive
+      mem: 2 parsecs
+      time: 0
+      retry_mem_factor: 0.5
+      cpus_per_task: 1.5
+  d:
+    stage: surface
+    executor: {partition: gpu}
+  e:
+    stage: surface
+    executor: [slurm]
+)";
+  const auto p = fake::problems(yaml);
+  // each message carries file:line:column and the key path
+  auto at = [](const Diagnostic& d, int line, int column) {
+    EXPECT_EQ(d.line, line) << d.format();
+    EXPECT_EQ(d.column, column) << d.format();
+    EXPECT_TRUE(has(d.format(), "/tmp/wf/test.yaml:" + std::to_string(line) + ":" + std::to_string(column) +
+                                    ": error: " + d.path + ": "))
+        << d.format();
+  };
+  auto d = find(p, "executor.partiton");
+  at(d, 2, 25);
+  EXPECT_TRUE(has(d.message, "unknown key 'partiton' in the workflow's executor (did you mean 'partition'?)"))
+      << d.format();
+  d = find(p, "tasks.a.executor.type");
+  at(d, 6, 22);
+  EXPECT_TRUE(
+      has(d.message, "executor type 'slrum' is not one of: local inline slurm (did you mean 'slurm'?)"))
+      << d.format();
+  d = find(p, "tasks.b.executor.partition");
+  at(d, 11, 7);
+  EXPECT_TRUE(has(d.message, "partition applies to executor type slurm only (this executor is 'local')"))
+      << d.format();
+  d = find(p, "tasks.c.executor.pack");
+  at(d, 16, 13);
+  EXPECT_TRUE(has(d.message, "pack must be at least 1, got 0")) << d.format();
+  d = find(p, "tasks.c.executor.max_running");
+  at(d, 17, 20);
+  EXPECT_TRUE(has(d.message, "max_running must be at least 0, got -1")) << d.format();
+  d = find(p, "tasks.c.executor.sbatch_options");
+  at(d, 18, 23);
+  EXPECT_TRUE(has(d.message, "sbatch_options: expected a list of strings, got '--exclusive'")) << d.format();
+  d = find(p, "tasks.c.executor.mem");
+  at(d, 19, 12);
+  EXPECT_TRUE(has(d.message, "expected a size such as '4 GB'")) << d.format();
+  d = find(p, "tasks.c.executor.time");
+  at(d, 20, 13);
+  EXPECT_TRUE(has(d.message, "time must be positive")) << d.format();
+  d = find(p, "tasks.c.executor.retry_mem_factor");
+  at(d, 21, 25);
+  EXPECT_TRUE(has(d.message, "retry_mem_factor must be at least 1, got 0.5")) << d.format();
+  d = find(p, "tasks.c.executor.cpus_per_task");
+  at(d, 22, 22);
+  EXPECT_TRUE(has(d.message, "cpus_per_task: expected an integer")) << d.format();
+  d = find(p, "tasks.d.executor");
+  at(d, 25, 15);
+  EXPECT_TRUE(has(d.message, "the mapping form needs `type:`")) << d.format();
+  d = find(p, "tasks.e.executor");
+  at(d, 28, 15);
+  EXPECT_TRUE(has(d.message, "expected local, inline, slurm or a mapping")) << d.format();
+  EXPECT_EQ(p.size(), 12u);
+}

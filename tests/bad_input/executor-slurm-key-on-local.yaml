@@ -1,0 +1,7 @@
+campaign: x
+tasks:
+  a:
+    stage: noop
+    executor:
+      type: local
+      partition: gpu

@@ -1,0 +1,5 @@
+campaign: x
+executor: {type: slurm, partiton: gpu}
+tasks:
+  a:
+    stage: noop
