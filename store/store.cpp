@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "store/store_impl.hpp"
 
@@ -374,23 +375,48 @@ void Store::end_attempt(std::int64_t attempt, const AttemptInfo& info) {
   if (db.changes() != 1) throw StoreError("end_attempt: no attempt with id " + std::to_string(attempt));
 }
 
-std::vector<LostAttempt> Store::close_lost_attempts() {
+std::vector<LostAttempt> Store::running_attempts() {
+  auto& db = *impl_->db;
+  std::vector<LostAttempt> out;
+  auto q = db.use(
+      "SELECT id, key, executor, job_id, coalesce(inputs, ''), start FROM attempt WHERE status = 'running' "
+      "ORDER BY id");
+  while (q->step())
+    out.push_back({q->integer(0), q->text(1), q->text(2), q->text(3), q->text(4), q->real(5)});
+  return out;
+}
+
+std::vector<LostAttempt> Store::close_lost_attempts(const std::vector<std::int64_t>& keep) {
   impl_->require_coordinator("close_lost_attempts");
   auto& db = *impl_->db;
   std::vector<LostAttempt> out;
+  const std::unordered_set<std::int64_t> kept(keep.begin(), keep.end());
   sql::Transaction txn(db);
-  {
+  for (auto& a : running_attempts()) {
+    if (kept.count(a.attempt)) continue;
     auto q = db.use(
         "UPDATE attempt SET status = 'lost', \"end\" = ?, "
         "error = CASE WHEN error = '' THEN 'the coordinator ended while the attempt was running' ELSE error "
-        "END "
-        "WHERE status = 'running' RETURNING id, key");
-    q->bind(1, now_unix());
-    while (q->step()) out.push_back({q->integer(0), q->text(1)});
+        "END WHERE id = ?");
+    q->bind(1, now_unix()).bind(2, a.attempt);
+    q->run();
+    out.push_back(std::move(a));
   }
   txn.commit();
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.attempt < b.attempt; });
   return out;
+}
+
+void Store::set_job_ids(const std::vector<std::pair<std::int64_t, std::string>>& ids) {
+  impl_->require_coordinator("set_job_ids");
+  auto& db = *impl_->db;
+  sql::Transaction txn(db);
+  for (const auto& [attempt, job] : ids) {
+    auto q = db.use("UPDATE attempt SET job_id = ? WHERE id = ?");
+    q->bind(1, job).bind(2, attempt);
+    q->run();
+  }
+  txn.commit();
 }
 
 // ---- reading ----------------------------------------------------------------------------------------------

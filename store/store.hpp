@@ -75,9 +75,14 @@ struct FinishedTask {
       artefact_src;  // directory written by the worker; moved into the store's artefact area ("" = none)
 };
 
+// An attempt the store records as running (left so by a coordinator that ended, or still in a cluster).
 struct LostAttempt {
-  std::int64_t attempt;
+  std::int64_t attempt = 0;
   std::string key;
+  std::string executor;  // local, slurm...
+  std::string job_id;    // "" if none recorded (a Slurm attempt: ARRAY_ELEMENT, e.g. "4711_3")
+  std::string inputs;    // AttemptInfo::inputs
+  double start_unix = 0;
 };
 
 struct StoredResult {
@@ -159,7 +164,12 @@ class Store {
   std::string validate(const FinishedTask& task);
   // Attempts left Running by a coordinator that died: mark them Lost and return them (for spool
   // reconciliation).
-  std::vector<LostAttempt> close_lost_attempts();
+  // `keep`: attempts still alive elsewhere (Slurm jobs the coordinator adopts) stay running.
+  std::vector<LostAttempt> close_lost_attempts(const std::vector<std::int64_t>& keep = {});
+  // Every attempt recorded as running (before close_lost_attempts decides which are lost).
+  std::vector<LostAttempt> running_attempts();
+  // The executor's ids of attempts that began (Slurm: the array element), one transaction.
+  void set_job_ids(const std::vector<std::pair<std::int64_t, std::string>>& ids);
 
   // ---- reading (both modes) ------------------------------------------------------------------------------
   std::optional<StoredResult> load(const std::string& key);  // nullopt if no result

@@ -9,8 +9,10 @@
 #include "engine/cli/run_options.hpp"
 #include "engine/run/inline_executor.hpp"
 #include "engine/run/local_executor.hpp"
+#include "engine/run/network_fs.hpp"
 #include "engine/run/scheduler.hpp"
 #include "engine/run/signals.hpp"
+#include "engine/run/slurm_executor.hpp"
 #include "engine/run/sqlite_run_store.hpp"
 #include "store/store.hpp"
 
@@ -23,9 +25,25 @@ std::string self_exe() {
   return ec ? "/proc/self/exe" : p.string();
 }
 
+bool uses(const Workflow& wf, const std::string& executor) {
+  for (const auto& t : wf.tasks)
+    if (t.policy.executor == executor) return true;
+  return false;
+}
+
 int run_workflow(const RunOptions& o, AppContext& ctx) {
   Workflow wf = load_workflow(o.workflow, ctx.registry);
+  if (!o.executor.empty())
+    for (auto& t : wf.tasks)
+      if (t.policy.executor != "inline") t.policy.executor = o.executor;
   if (o.dry_run) return print_plan(o, wf, ctx);
+  if (auto fs = run::network_file_system(wf.store_path); fs && !o.allow_network_store) {
+    std::cerr
+        << "dpiflow: error: the store " << wf.store_path << " is on a network file system (" << *fs
+        << "), where SQLite's locking is unreliable; keep the store on a local disk (the Slurm spool may "
+           "stay on the shared one: docs/running.md), or pass --allow-network-store\n";
+    return kStoreUnusable;
+  }
   run::SchedulerOptions so;
   so.jobs = jobs_or_cores(o.jobs);
   so.rerun = checked_rerun(o, wf, ctx.registry);
@@ -48,10 +66,36 @@ int run_workflow(const RunOptions& o, AppContext& ctx) {
   run::LocalExecutor local(run::LocalExecutorOptions{
       so.jobs, st->spool_dir(), "/proc/self/exe", self_exe(), {"--log-level", ctx.log_level}});
   run::InlineExecutor inl;
+  std::map<std::string, run::Executor*> executors{{"local", &local}, {"inline", &inl}};
+  // Slurm: for the tasks that go there, and to adopt the jobs an earlier run left in the queue.
+  std::unique_ptr<run::SlurmExecutor> slurm;
+  bool left_in_slurm = false;
+  for (const auto& a : st->running_attempts()) left_in_slurm = left_in_slurm || a.executor == "slurm";
+  if (uses(wf, "slurm") || left_in_slurm) {
+    run::SlurmClient client;
+    std::string why;
+    if (client.available(&why)) {
+      slurm = std::make_unique<run::SlurmExecutor>(run::SlurmExecutorOptions{st->spool_dir(),
+                                                                             self_exe(),
+                                                                             {"--log-level", ctx.log_level},
+                                                                             "dpiflow",
+                                                                             100000,
+                                                                             0,
+                                                                             1.0,
+                                                                             2.0,
+                                                                             o.detach});
+      executors["slurm"] = slurm.get();
+    } else if (uses(wf, "slurm")) {
+      std::cerr << "dpiflow: error: tasks of " << wf.file << " go to Slurm, but " << why << "\n";
+      return kNoExecutor;
+    } else {
+      spdlog::warn("the store has attempts of an earlier run on Slurm, but {}: they are closed as lost", why);
+    }
+  }
   if (!ctx.quiet)
-    spdlog::info("campaign {}: {} tasks, store {}, -j {}", wf.campaign, wf.tasks.size(), wf.store_path,
-                 so.jobs);
-  run::Scheduler scheduler(wf, ctx.registry, rs, {{"local", &local}, {"inline", &inl}}, so);
+    spdlog::info("campaign {}: {} tasks, store {}, -j {}{}", wf.campaign, wf.tasks.size(), wf.store_path,
+                 so.jobs, slurm ? ", Slurm" : "");
+  run::Scheduler scheduler(wf, ctx.registry, rs, executors, so);
   run::RunSummary summary = scheduler.run();
   std::cout << "campaign " << wf.campaign << ":\n" << summary.format() << "\n";
   std::cout.flush();
@@ -69,6 +113,14 @@ CommandRegistrar reg("run", 10, [](CLI::App& app, AppContext& ctx) {
                   "dependents; repeatable");
   sub->add_flag("--dry-run", o->dry_run, "print the plan (as `dpiflow plan`) and run nothing");
   sub->add_flag("-v,--verbose", o->verbose, "with --dry-run: one line per task");
+  sub->add_option("--executor", o->executor,
+                  "run every task (except `inline` ones) there, whatever the workflow says")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  sub->add_flag(
+      "--detach", o->detach,
+      "on Ctrl-C leave the Slurm jobs running (a later `run` adopts them) instead of cancelling them");
+  sub->add_flag("--allow-network-store", o->allow_network_store,
+                "use a store on a network file system although SQLite's locking is unreliable there");
   return std::function<int()>([&ctx, o]() { return run_workflow(*o, ctx); });
 });
 

@@ -1,16 +1,73 @@
 // `dpiflow status [CAMPAIGN]`: per stage done / cached / running / failed / pending (a read-only open: works
 // during a run). The definitions are in docs/cli.md.
 #include <iostream>
+#include <map>
+#include <optional>
+#include <set>
 
 #include "engine/cli/commands.hpp"
 #include "engine/cli/store_option.hpp"
 #include "engine/core/registry.hpp"
+#include "engine/run/slurm_client.hpp"
 #include "store/lock.hpp"
 #include "store/query.hpp"
 #include "store/store.hpp"
 
 namespace dpiflow::cli {
 namespace {
+
+// The campaign's attempts on Slurm, per stage: queued / running in the cluster, or ended and not yet
+// ingested by the coordinator; with their array ids.
+void print_slurm_jobs(store::Reader& reader, const std::string& campaign) {
+  std::string q =
+      "SELECT task.stage, attempt.job_id FROM attempt JOIN task USING (key) WHERE attempt.status = 'running' "
+      "AND attempt.executor = 'slurm' AND attempt.job_id != ''";
+  if (!campaign.empty()) {
+    std::string quoted = "'";
+    for (char c : campaign) quoted += c == '\'' ? std::string("''") : std::string(1, c);
+    q += " AND attempt.key IN (SELECT key FROM campaign_task WHERE campaign = " + quoted + "')";
+  }
+  auto rows = reader.sql(q + " ORDER BY task.stage, attempt.id").rows;
+  if (rows.empty()) return;
+  std::set<std::string> arrays;
+  for (const auto& r : rows)
+    if (auto e = run::split_element_id(r[1].get<std::string>())) arrays.insert(e->first);
+  run::SlurmClient client;
+  client.timeout_s = 20;
+  std::optional<std::map<std::string, run::SlurmQueueEntry>> queue;
+  if (client.available()) queue = client.queue({arrays.begin(), arrays.end()});
+  struct Counts {
+    int queued = 0, running = 0, ended = 0, unknown = 0;
+    std::set<std::string> arrays;
+  };
+  std::map<std::string, Counts> by_stage;
+  for (const auto& r : rows) {
+    const auto id = r[1].get<std::string>();
+    auto& c = by_stage[r[0].get<std::string>()];
+    if (auto e = run::split_element_id(id)) c.arrays.insert(e->first);
+    if (!queue) {
+      ++c.unknown;
+      continue;
+    }
+    auto it = queue->find(id);
+    if (it == queue->end())
+      ++c.ended;
+    else if (it->second.state == "PENDING" || it->second.state == "CONFIGURING")
+      ++c.queued;
+    else
+      ++c.running;
+  }
+  std::cout << "\nslurm jobs" << (queue ? "" : " (no Slurm controller answers: states unknown)") << ":\n";
+  store::Table t;
+  t.columns = {"stage", "queued", "running", "ended", "job arrays"};
+  for (const auto& [stage, c] : by_stage) {
+    std::string ids;
+    for (const auto& a : c.arrays) ids += (ids.empty() ? "" : " ") + a;
+    t.rows.push_back({Json(stage), queue ? Json(c.queued) : Json("?"), queue ? Json(c.running) : Json("?"),
+                      queue ? Json(c.ended) : Json("?"), Json(ids)});
+  }
+  store::write_table(t, store::Format::Table, std::cout);
+}
 
 CommandRegistrar reg("status", 40, [](CLI::App& app, AppContext&) {
   auto* sub = app.add_subcommand(
@@ -62,6 +119,10 @@ CommandRegistrar reg("status", 40, [](CLI::App& app, AppContext&) {
         if (!holder.empty()) std::cout << "running: " << holder << "\n";
       }
       store::write_table(t, fmt, std::cout);
+      if (fmt == store::Format::Table) {
+        store::Reader reader(path);
+        print_slurm_jobs(reader, name);
+      }
       return int(kOk);
     });
   });

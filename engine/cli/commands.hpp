@@ -26,6 +26,7 @@ enum ExitCode : int {
   kBadInput = 2,       // invalid workflow, parameters, query or file: nothing ran
   kStoreBusy = 3,      // another coordinator holds the store
   kStoreUnusable = 4,  // the store or the file system cannot be used (store::StoreUnusable)
+  kNoExecutor = 5,     // an executor the run needs does not answer (no Slurm controller): nothing ran
   kInterrupted = 130,  // SIGINT/SIGTERM: stopped cleanly, resumable
   kInternal = 70,      // a bug: please report
 };

@@ -16,6 +16,9 @@ struct RunOptions {
   std::vector<std::string> rerun;
   bool dry_run = false;
   bool verbose = false;
+  std::string executor;  // "" = as the workflow says; else every task not `inline` goes there
+  bool detach = false;   // on SIGINT/SIGTERM leave Slurm jobs running for a later run to adopt
+  bool allow_network_store = false;
 };
 
 // The --rerun names, checked against the workflow's task and stage names (InputError with a hint otherwise).

@@ -31,7 +31,7 @@ void remove_attempt_files(const std::string& spool, const std::string& key, std:
 
 Execution::Execution(const Workflow& wf, const StageRegistry& registry, RunStore& store,
                      const std::map<std::string, Executor*>& executors, const SchedulerOptions& opt,
-                     RunSummary& summary)
+                     RunSummary& summary, const std::vector<store::LostAttempt>& alive)
     : wf_(wf),
       registry_(registry),
       store_(store),
@@ -51,6 +51,8 @@ Execution::Execution(const Workflow& wf, const StageRegistry& registry, RunStore
     execs_.push_back(e);
   }
   ready_.resize(execs_.size());
+  adopted_.resize(execs_.size());
+  for (const auto& a : alive) alive_.emplace(a.key, a);
   for (std::size_t i = 0; i < n_; ++i) {
     const auto& t = wf_.tasks[i];
     specs_[i] = registry_.find(t.stage);
@@ -103,6 +105,7 @@ void Execution::classify() {
     }
     progress_.expect(t.stage);
     to_run_stages.insert(t.stage);
+    if (adopt(i)) continue;
     std::int32_t waiting = 0;
     for (std::size_t u = 0; u < t.upstream.size(); ++u) {
       const auto j = graph_.up[i][u];
@@ -123,10 +126,36 @@ void Execution::classify() {
       make_ready(i);
     }
   }
+  for (std::size_t e = 0; e < execs_.size(); ++e) {  // also when empty: the executor clears what is stale
+    summary_.adopted += adopted_[e].size();
+    execs_[e]->adopt(adopted_[e]);
+  }
   for (const auto& st : to_run_stages)  // the ETA's estimate for a stage until this run finishes one of it
     if (auto m = store_.median_wall_s(st)) progress_.prior(st, *m);
   propagate();
   release_reused();
+}
+
+// A task whose attempt of an earlier run a cluster still has queued or running: it runs (for the executor
+// that submitted it), with the inputs that attempt was given; nothing is submitted again.
+bool Execution::adopt(std::uint32_t i) {
+  const auto& t = wf_.tasks[i];
+  auto a = alive_.find(t.key);
+  if (a == alive_.end() || graph_.forced[i] || !provisional_[i].empty()) return false;
+  auto e = std::find(exec_names_.begin(), exec_names_.end(), a->second.executor);
+  if (e == exec_names_.end()) return false;
+  const auto x = std::size_t(e - exec_names_.begin());
+  auto& s = state_[i];
+  s.st = St::Running;
+  s.exec = std::uint8_t(x);
+  s.attempt = a->second.attempt;
+  s.attempts = 1;
+  s.start_unix = a->second.start_unix;
+  given_[i] = a->second.inputs;
+  running_idx_.emplace(t.key, i);
+  ++n_running_;
+  adopted_[x].push_back(Adopted{t.key, a->second.attempt, a->second.job_id});
+  return true;
 }
 
 std::int32_t Execution::tolerance(std::uint32_t i) const {
@@ -275,11 +304,12 @@ Job Execution::build_job(std::uint32_t i) {
 void Execution::submit_ready() {
   for (std::size_t e = 0; e < execs_.size(); ++e) {
     const bool is_pool = exec_names_[e] != "inline";
+    const bool is_local = exec_names_[e] == "local";  // -j bounds the local pool, not a cluster
     std::vector<Job> jobs;
     std::vector<std::uint32_t> idx;
     std::vector<std::pair<std::string, store::AttemptInfo>> starts;
     while (!ready_[e].empty() && execs_[e]->free_slots() > jobs.size()) {
-      if (is_pool && n_running_ + jobs.size() >= opt_.jobs) break;
+      if (is_local && n_local_ + jobs.size() >= opt_.jobs) break;
       const auto i = ready_[e].top().second;
       ready_[e].pop();
       if (!specs_[i]) {
@@ -290,6 +320,7 @@ void Execution::submit_ready() {
       store::AttemptInfo info = base_info(i, store::AttemptStatus::Running);
       info.end_unix = 0;
       jobs.push_back(build_job(i));
+      jobs.back().slurm = wf_.tasks[i].policy.slurm;
       info.inputs = given_[i];
       starts.emplace_back(wf_.tasks[i].key, std::move(info));
       idx.push_back(i);
@@ -311,8 +342,15 @@ void Execution::submit_ready() {
       running_idx_.emplace(job.key, i);
     }
     n_running_ += jobs.size();
+    if (is_local) n_local_ += jobs.size();
     execs_[e]->submit(std::move(jobs));
+    record_job_ids(e);
   }
+}
+
+void Execution::record_job_ids(std::size_t e) {
+  auto ids = execs_[e]->take_job_ids();
+  if (!ids.empty()) store_.set_job_ids(ids);
 }
 
 // A finished task joins the batch that the next flush ingests.
@@ -349,6 +387,7 @@ void Execution::handle(Event& ev) {
   const auto i = it->second;
   running_idx_.erase(it);
   --n_running_;
+  if (exec_names_[state_[i].exec] == "local") --n_local_;
   const auto& t = wf_.tasks[i];
   if (ev.kind == EventKind::Finished && ev.output) return handle_finished(i, ev);
   store::AttemptStatus st = ev.kind == EventKind::Timeout     ? store::AttemptStatus::Timeout
@@ -453,12 +492,13 @@ void Execution::loop() {
     bool inline_busy = false;
     for (std::size_t e = 0; e < execs_.size(); ++e)
       if (exec_names_[e] == "inline" && execs_[e]->running()) inline_busy = true;
-    for (auto* ex : execs_) {
-      if (!ex->running()) continue;
-      for (auto& ev : ex->poll(inline_busy ? 0.0 : wait)) {
+    for (std::size_t e = 0; e < execs_.size(); ++e) {
+      if (!execs_[e]->running()) continue;
+      for (auto& ev : execs_[e]->poll(inline_busy ? 0.0 : wait)) {
         handle(ev);
         if (batch_.size() >= opt_.ingest_batch) flush();
       }
+      record_job_ids(e);
     }
     const bool due = !batch_.empty() && (batch_.size() >= opt_.ingest_batch || n_running_ == 0 ||
                                          std::chrono::duration<double>(Clock::now() - batch_first_).count() >=

@@ -22,7 +22,7 @@ class Execution {
  public:
   Execution(const Workflow& wf, const StageRegistry& registry, RunStore& store,
             const std::map<std::string, Executor*>& executors, const SchedulerOptions& opt,
-            RunSummary& summary);
+            RunSummary& summary, const std::vector<store::LostAttempt>& alive = {});
   void run();  // fills the summary's counts (not its wall time)
 
  private:
@@ -43,6 +43,7 @@ class Execution {
   // start
   void name_tasks();
   void classify();
+  bool adopt(std::uint32_t i);
   // moving tasks
   std::int32_t tolerance(std::uint32_t i) const;
   std::string inputs_now(std::uint32_t i);
@@ -55,6 +56,7 @@ class Execution {
   store::AttemptInfo base_info(std::uint32_t i, store::AttemptStatus st) const;
   Job build_job(std::uint32_t i);  // also sets given_[i] from the results it loads
   void submit_ready();
+  void record_job_ids(std::size_t e);
   void handle(Event& ev);
   void handle_finished(std::uint32_t i, Event& ev);
   void flush();
@@ -85,6 +87,7 @@ class Execution {
   std::vector<ReadyQueue> ready_;
   std::vector<std::uint32_t> failed_now_;  // tasks failed or skipped, whose dependents propagate() visits
   std::vector<std::uint32_t> reused_now_;  // partial results found valid, whose dependents to release
+  std::size_t n_local_ = 0;                // of n_running_, in the local pool (bounded by -j)
   std::size_t n_running_ = 0, n_done_ = 0, n_cached_ = 0, n_failed_ = 0, n_skipped_ = 0;
   Progress progress_;
 
@@ -92,6 +95,8 @@ class Execution {
   std::vector<std::uint32_t> batch_idx_;
   std::chrono::steady_clock::time_point batch_first_{};
   std::unordered_map<std::string, std::uint32_t> running_idx_;  // key -> task, for events
+  std::unordered_map<std::string, store::LostAttempt> alive_;   // key -> its attempt a cluster still runs
+  std::vector<std::vector<Adopted>> adopted_;                   // per executor
 };
 
 }  // namespace dpiflow::run

@@ -8,8 +8,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "engine/core/campaign.hpp"
 #include "engine/core/stage.hpp"
 
 namespace dpiflow::run {
@@ -23,6 +25,14 @@ struct Job {
   Json labels;           // for the input document (name/labels travel with the task)
   std::string name;      // workflow task name
   double timeout_s = 0;  // 0 = none
+  SlurmPolicy slurm;     // the Slurm executor's part of the task's policy
+};
+
+// An attempt a cluster still runs for an earlier coordinator, handed to the executor that adopts it.
+struct Adopted {
+  std::string key;
+  std::int64_t attempt = 0;
+  std::string job_id;
 };
 
 enum class EventKind {
@@ -59,8 +69,19 @@ class Executor {
   // Events of jobs that ended; waits at most `wait_s` for the first one (0 = do not wait).
   virtual std::vector<Event> poll(double wait_s) = 0;
   virtual std::size_t running() const = 0;
-  // Stop everything in flight (kill children); returns a Cancelled event for each.
+  // Stop everything in flight (kill children); returns a Cancelled event for each. An executor whose jobs
+  // outlive the coordinator may leave them running instead (Slurm with --detach) and return no event.
   virtual std::vector<Event> cancel_all() = 0;
+
+  // Batch schedulers only. The ids of jobs submitted since the last call (attempt, job id): the coordinator
+  // records them with their attempts, so a later coordinator can adopt them.
+  virtual std::vector<std::pair<std::int64_t, std::string>> take_job_ids() { return {}; }
+  // Of these job ids (recorded by an earlier coordinator), the ones still queued or running.
+  virtual std::vector<std::string> alive(const std::vector<std::string>& /*job_ids*/) { return {}; }
+  // Track jobs of an earlier coordinator as if submitted by this one (their events come from poll).
+  virtual void adopt(const std::vector<Adopted>& /*jobs*/) {}
+  // One line for the run summary ("" = nothing to say).
+  virtual std::string summary() const { return ""; }
 };
 
 }  // namespace dpiflow::run

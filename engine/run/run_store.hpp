@@ -28,7 +28,10 @@ class RunStore {
   }
   virtual void end_attempt(std::int64_t attempt, const store::AttemptInfo& info) = 0;
   virtual void ingest(std::vector<store::FinishedTask>& batch) = 0;
-  virtual std::vector<store::LostAttempt> close_lost_attempts() = 0;
+  // Attempts left running; `keep` (attempts the coordinator adopts) stay so.
+  virtual std::vector<store::LostAttempt> close_lost_attempts(const std::vector<std::int64_t>& keep) = 0;
+  virtual std::vector<store::LostAttempt> running_attempts() { return {}; }
+  virtual void set_job_ids(const std::vector<std::pair<std::int64_t, std::string>>& /*ids*/) {}
   virtual std::optional<store::StoredResult> load(const std::string& key) = 0;
   // The stored results among `keys`: the attempt that produced each, and its inputs if it is partial.
   virtual std::unordered_map<std::string, store::ResultIdentity> result_identities(

@@ -32,7 +32,7 @@ std::string hostname() {
 }  // namespace
 
 std::size_t reconcile_spool(RunStore& store, const std::vector<store::LostAttempt>& lost,
-                            const std::string& host) {
+                            const std::string& host, const std::vector<store::LostAttempt>& alive) {
   const std::string spool = store.spool_dir();
   std::error_code ec;
   fs::create_directories(spool, ec);
@@ -50,7 +50,8 @@ std::size_t reconcile_spool(RunStore& store, const std::vector<store::LostAttemp
     t.key = l.key;
     t.attempt = l.attempt;
     t.output = std::move(r->output);
-    t.info.executor = "local";
+    t.info.executor = l.executor.empty() ? "local" : l.executor;
+    t.info.job_id = l.job_id;
     t.info.host = host;
     t.info.status = store::AttemptStatus::Ok;
     struct stat sb {};
@@ -69,8 +70,16 @@ std::size_t reconcile_spool(RunStore& store, const std::vector<store::LostAttemp
   }
   const std::size_t n = batch.size();
   if (!batch.empty()) store.ingest(batch);
-  // We hold the coordinator lock: nothing else uses the spool now. Clear what earlier runs left.
-  for (const auto& entry : fs::directory_iterator(spool, ec)) fs::remove_all(entry.path(), ec);
+  // We hold the coordinator lock: no other coordinator uses the spool now. Clear what earlier runs left,
+  // except the files of jobs still queued in a cluster (this run adopts them or leaves them be).
+  std::vector<std::string> keep;
+  for (const auto& a : alive) keep.push_back(a.key + "." + std::to_string(a.attempt) + ".");
+  for (const auto& entry : fs::directory_iterator(spool, ec)) {
+    const std::string name = entry.path().filename().string();
+    bool kept = !alive.empty() && name == "slurm";
+    for (const auto& k : keep) kept = kept || name.rfind(k, 0) == 0;
+    if (!kept) fs::remove_all(entry.path(), ec);
+  }
   return n;
 }
 
@@ -100,6 +109,8 @@ std::string RunSummary::format() const {
   for (const auto& n : names) row(n);
   row(total);
   if (reconciled) o << "  " << reconciled << " result(s) of lost attempts recovered from the spool\n";
+  if (adopted) o << "  " << adopted << " attempt(s) of an earlier run adopted (still queued or running)\n";
+  for (const auto& n : notes) o << "  " << n << "\n";
   for (std::size_t i = 0; i < failures.size() && i < 10; ++i)
     o << "  failed: " << failures[i].name << " " << failures[i].key.substr(0, 12) << ": "
       << first_line(failures[i].error) << "\n";
@@ -117,18 +128,41 @@ Scheduler::Scheduler(const Workflow& wf, const StageRegistry& registry, RunStore
   if (opt_.host.empty()) opt_.host = hostname();
 }
 
+// Attempts recorded as running whose executor still has them queued (Slurm jobs of an earlier coordinator).
+std::vector<store::LostAttempt> Scheduler::alive_attempts() {
+  std::vector<store::LostAttempt> out;
+  const auto running = store_.running_attempts();
+  for (const auto& [name, exec] : executors_) {
+    std::vector<std::string> ids;
+    for (const auto& r : running)
+      if (r.executor == name && !r.job_id.empty()) ids.push_back(r.job_id);
+    if (ids.empty()) continue;
+    const auto live = exec->alive(ids);
+    const std::set<std::string> ls(live.begin(), live.end());
+    for (const auto& r : running)
+      if (r.executor == name && ls.count(r.job_id)) out.push_back(r);
+  }
+  return out;
+}
+
 RunSummary Scheduler::run() {
   const auto t_start = Clock::now();
   RunSummary summary;
-  // What a dead coordinator left behind.
-  auto lost = store_.close_lost_attempts();
+  // What an earlier coordinator left behind: attempts still queued in a cluster stay running (this run adopts
+  // those of its workflow); the others are lost, and a result one of them wrote is ingested.
+  const auto alive = alive_attempts();
+  std::vector<std::int64_t> keep;
+  for (const auto& a : alive) keep.push_back(a.attempt);
+  auto lost = store_.close_lost_attempts(keep);
   summary.lost = lost.size();
-  summary.reconciled = reconcile_spool(store_, lost, opt_.host);
+  summary.reconciled = reconcile_spool(store_, lost, opt_.host, alive);
   if (summary.lost)
     spdlog::info(
         "{} attempt(s) of an earlier coordinator closed as lost; {} result(s) recovered from the spool",
         summary.lost, summary.reconciled);
-  Execution(wf_, registry_, store_, executors_, opt_, summary).run();
+  Execution(wf_, registry_, store_, executors_, opt_, summary, alive).run();
+  for (const auto& [name, e] : executors_)
+    if (auto s = e->summary(); !s.empty()) summary.notes.push_back(s);
   for (const auto& nm : summary.names) {
     summary.total.total += nm.total;
     summary.total.cached += nm.cached;

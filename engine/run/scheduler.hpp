@@ -44,6 +44,8 @@ struct RunSummary {
   std::vector<TaskFailure> failures;  // tasks that failed for good (not the skipped ones)
   std::size_t reconciled = 0;         // results of lost attempts found in the spool and ingested
   std::size_t lost = 0;               // attempts left running by a dead coordinator, closed as lost
+  std::size_t adopted = 0;            // attempts of an earlier coordinator still queued, tracked by this run
+  std::vector<std::string> notes;     // the executors' lines for the summary (Slurm: sbatch calls...)
   bool interrupted = false;
   double wall_s = 0;
   int exit_code() const;       // 0 ok, 1 failed or skipped tasks, 130 interrupted (engine/cli/commands.hpp)
@@ -58,6 +60,7 @@ class Scheduler {
   RunSummary run();
 
  private:
+  std::vector<store::LostAttempt> alive_attempts();
   const Workflow& wf_;
   const StageRegistry& registry_;
   RunStore& store_;
@@ -66,8 +69,9 @@ class Scheduler {
 };
 
 // The spool at start-up: for each lost attempt, a valid finished result file is ingested (returns how many);
-// then every leftover file of earlier attempts (half-written *.tmp, inputs, scratch) is removed.
+// then every leftover file of earlier attempts (half-written *.tmp, inputs, scratch) is removed, except those
+// of `alive` attempts (still queued in a cluster) and the Slurm executor's own folder while any are alive.
 std::size_t reconcile_spool(RunStore& store, const std::vector<store::LostAttempt>& lost,
-                            const std::string& host);
+                            const std::string& host, const std::vector<store::LostAttempt>& alive = {});
 
 }  // namespace dpiflow::run

@@ -23,7 +23,13 @@ class SqliteRunStore : public RunStore {
     s_.end_attempt(attempt, info);
   }
   void ingest(std::vector<store::FinishedTask>& batch) override { s_.ingest(batch); }
-  std::vector<store::LostAttempt> close_lost_attempts() override { return s_.close_lost_attempts(); }
+  std::vector<store::LostAttempt> close_lost_attempts(const std::vector<std::int64_t>& keep) override {
+    return s_.close_lost_attempts(keep);
+  }
+  std::vector<store::LostAttempt> running_attempts() override { return s_.running_attempts(); }
+  void set_job_ids(const std::vector<std::pair<std::int64_t, std::string>>& ids) override {
+    s_.set_job_ids(ids);
+  }
   std::optional<store::StoredResult> load(const std::string& key) override { return s_.load(key); }
   std::unordered_map<std::string, store::ResultIdentity> result_identities(
       const std::vector<std::string>& keys) override {

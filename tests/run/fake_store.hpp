@@ -1,6 +1,7 @@
 // An in-memory RunStore for the scheduler's unit tests (the real SQLite store is tested in tests/store and
 // end to end in tests/cli). It records every attempt so tests can count them.
 #pragma once
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -51,14 +52,27 @@ class FakeStore : public run::RunStore {
       max_batch = std::max(max_batch, batch.size());
     }
   }
-  std::vector<store::LostAttempt> close_lost_attempts() override {
+  std::vector<store::LostAttempt> close_lost_attempts(const std::vector<std::int64_t>& keep) override {
     std::vector<store::LostAttempt> out;
     for (std::size_t i = 0; i < attempts.size(); ++i)
-      if (attempts[i].info.status == store::AttemptStatus::Running) {
+      if (attempts[i].info.status == store::AttemptStatus::Running &&
+          std::find(keep.begin(), keep.end(), std::int64_t(i + 1)) == keep.end()) {
         attempts[i].info.status = store::AttemptStatus::Lost;
-        out.push_back({std::int64_t(i + 1), attempts[i].key});
+        out.push_back({std::int64_t(i + 1), attempts[i].key, attempts[i].info.executor,
+                       attempts[i].info.job_id, attempts[i].info.inputs, attempts[i].info.start_unix});
       }
     return out;
+  }
+  std::vector<store::LostAttempt> running_attempts() override {
+    std::vector<store::LostAttempt> out;
+    for (std::size_t i = 0; i < attempts.size(); ++i)
+      if (attempts[i].info.status == store::AttemptStatus::Running)
+        out.push_back({std::int64_t(i + 1), attempts[i].key, attempts[i].info.executor,
+                       attempts[i].info.job_id, attempts[i].info.inputs, attempts[i].info.start_unix});
+    return out;
+  }
+  void set_job_ids(const std::vector<std::pair<std::int64_t, std::string>>& ids) override {
+    for (const auto& [a, j] : ids) attempts.at(std::size_t(a - 1)).info.job_id = j;
   }
   std::optional<double> median_wall_s(const std::string& stage) override {
     median_queries.push_back(stage);

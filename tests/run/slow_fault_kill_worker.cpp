@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <map>
 
-#include "../cli/cli_util.hpp"
+#include "../cli/view_tables.hpp"
 
 namespace dpiflow::testing {
 namespace {
@@ -44,83 +44,16 @@ tasks:
     match: carrier.diameter
 )";
 
-// Columns that differ between two runs of the same task by nature: what an attempt cost.
-bool is_cost_column(const std::string& c) {
-  return c == "wall_s" || c == "cpu_s" || c == "peak_rss_mb";
+std::string store_of(const std::string& wf) {
+  return (std::filesystem::path(wf).parent_path() / "faults.sqlite").string();
 }
-
-std::vector<std::string> lines(const std::string& s) {
-  std::vector<std::string> out;
-  std::istringstream in(s);
-  for (std::string l; std::getline(in, l);) {
-    if (!l.empty() && l.back() == '\r') l.pop_back();  // CSV lines end in CRLF (RFC 4180)
-    if (!l.empty()) out.push_back(l);
-  }
-  return out;
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  return out;
-}
-
-// Every view of the store: view -> column -> its cells, rows sorted by the whole row without cost columns.
-using Tables = std::map<std::string, std::map<std::string, std::vector<std::string>>>;
 
 Tables final_tables(const std::string& wf) {
-  Tables out;
-  auto store = std::filesystem::path(wf).parent_path() / "faults.sqlite";
-  auto views = dpiflow(
-      {"sql", "--store", store.string(), "SELECT name FROM typed_view ORDER BY name", "--format", "csv"});
-  EXPECT_EQ(views.code, 0) << views.err;
-  auto names = lines(views.out);
-  EXPECT_GT(names.size(), 4u) << views.out;
-  for (std::size_t v = 1; v < names.size(); ++v) {
-    auto q = dpiflow({"query", names[v], "-w", wf, "--format", "csv"});
-    EXPECT_EQ(q.code, 0) << names[v] << ": " << q.err;
-    auto rows = lines(q.out);
-    if (rows.empty()) continue;
-    const auto header = split(rows[0]);
-    std::vector<std::string> kept;  // each row without its cost columns
-    for (std::size_t r = 1; r < rows.size(); ++r) {
-      auto cells = split(rows[r]);
-      std::string k;
-      for (std::size_t c = 0; c < header.size() && c < cells.size(); ++c)
-        if (!is_cost_column(header[c])) k += cells[c] + ",";
-      kept.push_back(k);
-    }
-    std::sort(kept.begin(), kept.end());
-    auto& table = out[names[v]];
-    for (const auto& row : kept) {
-      auto cells = split(row);
-      std::size_t c = 0;
-      for (const auto& h : header)
-        if (!is_cost_column(h)) table[h].push_back(c < cells.size() ? cells[c++] : "");
-    }
-  }
-  return out;
-}
-
-void expect_same_tables(const Tables& want, const Tables& got, const std::string& what) {
-  ASSERT_EQ(want.size(), got.size()) << what;
-  for (const auto& [view, cols] : want) {
-    ASSERT_TRUE(got.count(view)) << what << ": view " << view << " missing";
-    for (const auto& [col, cells] : cols) {
-      ASSERT_TRUE(got.at(view).count(col)) << what << ": " << view << "." << col << " missing";
-      EXPECT_EQ(cells, got.at(view).at(col)) << what << ": " << view << "." << col << " differs";
-    }
-  }
+  return testing::final_tables(wf, store_of(wf));
 }
 
 std::string sql(const std::string& wf, const std::string& query) {
-  auto store = std::filesystem::path(wf).parent_path() / "faults.sqlite";
-  auto r = dpiflow({"sql", "--store", store.string(), query, "--format", "csv"});
-  EXPECT_EQ(r.code, 0) << r.err;
-  auto l = lines(r.out);
-  return l.size() > 1 ? l[1] : "";
+  return sql_cell(store_of(wf), query);
 }
 
 TEST(FaultKillWorker, EveryStageResumesToTheTablesOfAnUninterruptedRun) {
