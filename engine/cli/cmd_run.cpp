@@ -49,6 +49,15 @@ int run_workflow(const RunOptions& o, AppContext& ctx) {
   so.rerun = checked_rerun(o, wf, ctx.registry);
   so.progress = ctx.quiet ? run::ProgressMode::Quiet : run::ProgressMode::Auto;
 
+  // Before anything is created: a run that needs Slurm where none answers stops here.
+  std::string slurm_why;
+  const bool to_slurm = uses(wf, "slurm");
+  bool slurm_ok = to_slurm && run::SlurmClient{}.available(&slurm_why);
+  if (to_slurm && !slurm_ok) {
+    std::cerr << "dpiflow: error: tasks of " << wf.file << " go to Slurm, but " << slurm_why << "\n";
+    return kNoExecutor;
+  }
+
   // Store::open checks the file before it creates anything (its directory, the lock, -wal, -shm).
   std::unique_ptr<store::Store> st;
   try {
@@ -71,26 +80,18 @@ int run_workflow(const RunOptions& o, AppContext& ctx) {
   std::unique_ptr<run::SlurmExecutor> slurm;
   bool left_in_slurm = false;
   for (const auto& a : st->running_attempts()) left_in_slurm = left_in_slurm || a.executor == "slurm";
-  if (uses(wf, "slurm") || left_in_slurm) {
-    run::SlurmClient client;
-    std::string why;
-    if (client.available(&why)) {
-      slurm = std::make_unique<run::SlurmExecutor>(run::SlurmExecutorOptions{st->spool_dir(),
-                                                                             self_exe(),
-                                                                             {"--log-level", ctx.log_level},
-                                                                             "dpiflow",
-                                                                             100000,
-                                                                             0,
-                                                                             1.0,
-                                                                             2.0,
-                                                                             o.detach});
-      executors["slurm"] = slurm.get();
-    } else if (uses(wf, "slurm")) {
-      std::cerr << "dpiflow: error: tasks of " << wf.file << " go to Slurm, but " << why << "\n";
-      return kNoExecutor;
-    } else {
-      spdlog::warn("the store has attempts of an earlier run on Slurm, but {}: they are closed as lost", why);
-    }
+  if (left_in_slurm && !to_slurm) slurm_ok = run::SlurmClient{}.available(&slurm_why);
+  if (slurm_ok) {
+    run::SlurmExecutorOptions so_slurm;
+    so_slurm.spool = st->spool_dir();
+    so_slurm.exe = self_exe();
+    so_slurm.extra_args = {"--log-level", ctx.log_level};
+    so_slurm.detach = o.detach;
+    slurm = std::make_unique<run::SlurmExecutor>(so_slurm);
+    executors["slurm"] = slurm.get();
+  } else if (left_in_slurm) {
+    spdlog::warn("the store has attempts of an earlier run on Slurm, but {}: they are closed as lost",
+                 slurm_why);
   }
   if (!ctx.quiet)
     spdlog::info("campaign {}: {} tasks, store {}, -j {}{}", wf.campaign, wf.tasks.size(), wf.store_path,

@@ -10,6 +10,7 @@
 #include "engine/cli/commands.hpp"
 #include "engine/core/diagnostic.hpp"
 #include "engine/core/version.hpp"
+#include "engine/run/executor.hpp"
 #include "stages/registry.hpp"
 #include "store/store.hpp"
 
@@ -65,6 +66,9 @@ int main(int argc, char** argv) {
   } catch (const dpiflow::store::StoreUnusable& e) {  // the user's file or file system, not a bug
     std::cerr << "dpiflow: error: " << e.what() << "\n";
     return kStoreUnusable;
+  } catch (const dpiflow::run::ExecutorUnavailable& e) {
+    std::cerr << "dpiflow: error: " << e.what() << "\n";
+    return kNoExecutor;
   } catch (const dpiflow::store::StoreBusy& e) {
     std::cerr << "dpiflow: error: " << e.what() << "\n";
     return kStoreBusy;

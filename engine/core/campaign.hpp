@@ -19,6 +19,7 @@ struct SlurmPolicy {
   int cpus_per_task = 0;  // --cpus-per-task
   int max_running = 0;    // array throttle (--array=...%N); 0 = none
   int pack = 1;           // tasks run one after another in one array element
+  int array_size = 0;     // elements per array at most; 0 = the cluster's MaxArraySize (also the cap)
   std::vector<std::string> sbatch_options;  // passed to sbatch as they are
   double retry_time_factor = 1;             // a retry after TIMEOUT asks for time_s x this
   double retry_mem_factor = 1;              // a retry after OUT_OF_MEMORY asks for mem_mb x this

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -57,6 +58,12 @@ struct Event {
   double wall_s = 0, cpu_s = 0, peak_rss_mb = 0;
   std::string job_id;  // pid of the worker, Slurm job id...
   std::vector<std::string> warnings;
+};
+
+// An executor that cannot work now (no Slurm controller answers): the run stops before it changes anything.
+class ExecutorUnavailable : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 class Executor {

@@ -92,7 +92,8 @@ void SlurmExecutor::send_group(std::vector<Job>& jobs) {
     array_size_ = opt_.max_array_size > 0 ? opt_.max_array_size : client_.max_array_size();
   const SlurmPolicy& pol = jobs[0].slurm;
   const std::size_t pack = std::size_t(std::max(1, pol.pack));
-  const std::size_t per_array = pack * std::size_t(array_size_);
+  const int elements = pol.array_size > 0 ? std::min(pol.array_size, array_size_) : array_size_;
+  const std::size_t per_array = pack * std::size_t(elements);
   const fs::path dir = fs::path(opt_.spool) / "slurm";
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -214,46 +215,55 @@ Event SlurmExecutor::finished(InFlight& f) {
   return e;
 }
 
-// An element left the queue without this task's result: say why, from Slurm's record of it.
-Event SlurmExecutor::ended(InFlight& f, const SlurmEnd& end) {
-  Event e;
-  e.key = f.key;
-  e.attempt = f.attempt;
-  e.job_id = f.element;
-  e.kind = EventKind::Crashed;
+SlurmVerdict classify_end(const SlurmEnd& end) {
+  SlurmVerdict v;
   const std::string st = end.state.substr(0, end.state.find(' '));
-  std::string what;
   if (st == "TIMEOUT" || st == "DEADLINE") {
-    e.kind = EventKind::Timeout;
-    what = "Slurm ended the array element at its time limit (" + st + ")";
-    time_factor_[f.key] = (time_factor_.count(f.key) ? time_factor_[f.key] : 1.0) * f.retry_time_factor;
+    v.kind = EventKind::Timeout;
+    v.timeout = true;
+    v.what = "Slurm ended the array element at its time limit (" + st + ")";
   } else if (st == "OUT_OF_MEMORY") {
-    what = "the array element ran out of memory (Slurm OUT_OF_MEMORY)";
-    mem_factor_[f.key] = (mem_factor_.count(f.key) ? mem_factor_[f.key] : 1.0) * f.retry_mem_factor;
+    v.out_of_memory = true;
+    v.what = "the array element ran out of memory (Slurm OUT_OF_MEMORY)";
   } else if (st == "NODE_FAIL" || st == "BOOT_FAIL" || st == "PREEMPTED") {
-    what = "the array element's node failed or was taken (Slurm " + st + ")";
+    v.what = "the array element's node failed or was taken (Slurm " + st + ")";
   } else if (st == "CANCELLED") {
-    what = "the array element was cancelled outside dpiflow (Slurm CANCELLED)";
+    v.what = "the array element was cancelled outside dpiflow (Slurm CANCELLED)";
   } else if (st.empty()) {
-    what =
+    v.what =
         "the array element left the queue without writing the result (its end state is unknown: "
         "Slurm no longer has the record and sacct has no accounting)";
   } else {
-    what = "the array element ended without writing the result (Slurm " + st + ")";
+    v.what = "the array element ended without writing the result (Slurm " + st + ")";
   }
   if (!end.exit_code.empty()) {
     const auto colon = end.exit_code.find(':');
     const std::string code = end.exit_code.substr(0, colon);
     const std::string sig = colon == std::string::npos ? "0" : end.exit_code.substr(colon + 1);
-    what += ", exit code " + code;
-    if (sig != "0") what += ", signal " + sig;
-    if (code == "137" || sig == "9") what += " (SIGKILL, possibly out of memory)";
+    v.what += ", exit code " + code;
+    if (sig != "0") v.what += ", signal " + sig;
+    if (code == "137" || sig == "9") v.what += " (SIGKILL, possibly out of memory)";
   }
-  if (!end.reason.empty() && end.reason != "None") what += ", reason " + end.reason;
+  if (!end.reason.empty() && end.reason != "None") v.what += ", reason " + end.reason;
+  return v;
+}
+
+// An element left the queue without this task's result: say why, from Slurm's record of it.
+Event SlurmExecutor::ended(InFlight& f, const SlurmEnd& end) {
+  const SlurmVerdict v = classify_end(end);
+  if (v.timeout)
+    time_factor_[f.key] = (time_factor_.count(f.key) ? time_factor_[f.key] : 1.0) * f.retry_time_factor;
+  if (v.out_of_memory)
+    mem_factor_[f.key] = (mem_factor_.count(f.key) ? mem_factor_[f.key] : 1.0) * f.retry_mem_factor;
+  Event e;
+  e.key = f.key;
+  e.attempt = f.attempt;
+  e.job_id = f.element;
+  e.kind = v.kind;
+  e.error = v.what;
   std::string tail = file_tail(f.paths.stderr_file);
   if (tail.empty() && !f.tag.empty()) tail = file_tail(out_file(f.tag, f.element));
-  if (!tail.empty()) what += "\n--- stderr tail ---\n" + tail;
-  e.error = what;
+  if (!tail.empty()) e.error += "\n--- stderr tail ---\n" + tail;
   return e;
 }
 

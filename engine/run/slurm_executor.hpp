@@ -20,6 +20,14 @@
 
 namespace dpiflow::run {
 
+// What an element's end state means for the task it did not finish (and whether a retry asks for more).
+struct SlurmVerdict {
+  EventKind kind = EventKind::Crashed;
+  std::string what;
+  bool timeout = false, out_of_memory = false;
+};
+SlurmVerdict classify_end(const SlurmEnd& end);
+
 struct SlurmExecutorOptions {
   std::string spool;  // the store's spool directory: must be on a file system the compute nodes share
   std::string exe;    // the dpiflow binary the elements run (an absolute path the nodes can reach)

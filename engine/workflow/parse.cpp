@@ -113,17 +113,10 @@ std::optional<long long> int_value(const Node& n, Problems& problems, const std:
 // ---- executor: `local` or {type: slurm, partition: ..., ...} (docs/workflow.md "Executor") ----------------
 
 const std::vector<std::string> kExecutorTypes = {"local", "inline", "slurm"};
-const std::vector<std::string> kExecutorKeys = {"type",
-                                                "partition",
-                                                "account",
-                                                "time",
-                                                "mem",
-                                                "cpus_per_task",
-                                                "max_running",
-                                                "pack",
-                                                "sbatch_options",
-                                                "retry_time_factor",
-                                                "retry_mem_factor"};
+const std::vector<std::string> kExecutorKeys = {
+    "type",       "partition",      "account",           "time",
+    "mem",        "cpus_per_task",  "max_running",       "pack",
+    "array_size", "sbatch_options", "retry_time_factor", "retry_mem_factor"};
 
 // `type` (or the scalar form): one of kExecutorTypes, else a problem at n.
 std::optional<std::string> executor_type(const Node& n, Problems& problems, const std::string& what) {
@@ -262,6 +255,8 @@ bool parse_executor(const Node& n, Problems& problems, const std::string& what, 
       if (auto i = int_field(v, problems, e.key, 0)) sp.max_running = *i;
     } else if (e.key == "pack") {
       if (auto i = int_field(v, problems, e.key, 1)) sp.pack = *i;
+    } else if (e.key == "array_size") {
+      if (auto i = int_field(v, problems, e.key, 1)) sp.array_size = *i;
     } else if (e.key == "sbatch_options") {
       if (!v.is_seq()) {
         problems.add(&v, v.where, "sbatch_options: expected a list of strings, got " + v.describe());

@@ -223,6 +223,13 @@ TEST(SlurmCluster, ArraysAreChunkedAndThrottled) {
   }
   EXPECT_LE(most, 2) << "the throttle max_running: 2 was not respected";
   EXPECT_GE(most, 1);
+
+  ScratchDir d2;  // 5 tasks in arrays of at most 2 elements: 3 sbatch calls
+  const auto wf2 = sleepers(d2, 5, 0.1, "    executor: {type: slurm, array_size: 2}\n");
+  auto r2 = dpiflow({"run", wf2, "-q"}, d2.path);
+  ASSERT_EQ(r2.code, 0) << r2.out << r2.err;
+  EXPECT_EQ(sbatch_calls(r2.out), 3) << r2.out;
+  EXPECT_NE(r2.out.find("5 task(s) in 5 array element(s)"), std::string::npos) << r2.out;
 }
 
 const char* kSubmitted = "SELECT count(*) FROM attempt WHERE job_id GLOB '[0-9]*_[0-9]*'";
@@ -314,6 +321,13 @@ TEST(SlurmCluster, InterruptCancelsTheJobsOrWithDetachLeavesThemToTheNextRun) {
       EXPECT_NE(err.find("--detach"), std::string::npos) << err;
       EXPECT_GT(queued_jobs(store), 0u);
       EXPECT_GE(count_of(store, "SELECT count(*) FROM attempt WHERE status = 'running'"), 1);
+      auto status = dpiflow({"status", "-w", wf}, d.path);
+      EXPECT_EQ(status.code, 0) << status.err;
+      const auto array = run::split_element_id(
+          sql_cell(store, "SELECT job_id FROM attempt WHERE status = 'running' LIMIT 1"));
+      ASSERT_TRUE(array);
+      EXPECT_NE(status.out.find("slurm jobs"), std::string::npos) << status.out;
+      EXPECT_NE(status.out.find(array->first), std::string::npos) << status.out;
       auto r = dpiflow({"run", wf, "-q"}, d.path);
       ASSERT_EQ(r.code, 0) << r.out << r.err;
       EXPECT_EQ(sbatch_calls(r.out), 0) << r.out;

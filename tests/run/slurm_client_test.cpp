@@ -2,8 +2,10 @@
 // cluster tests are in slow_slurm_cluster.cpp).
 #include <gtest/gtest.h>
 
+#include "../cli/cli_util.hpp"
 #include "engine/run/network_fs.hpp"
 #include "engine/run/slurm_client.hpp"
+#include "engine/run/slurm_executor.hpp"
 
 namespace dpiflow::run {
 namespace {
@@ -29,6 +31,36 @@ TEST(SlurmClient, ParsesAnScontrolRecord) {
   EXPECT_EQ(kv.count("RunTimeX"), 0u);
 }
 
+TEST(SlurmEnd, ClassifiesWhyAnElementEndedWithoutAResult) {
+  auto v = classify_end({"TIMEOUT", "0:15", "TimeLimit"});
+  EXPECT_EQ(v.kind, EventKind::Timeout);
+  EXPECT_TRUE(v.timeout);
+  EXPECT_FALSE(v.out_of_memory);
+  EXPECT_NE(v.what.find("time limit"), std::string::npos) << v.what;
+  EXPECT_NE(v.what.find("signal 15"), std::string::npos) << v.what;
+
+  v = classify_end({"OUT_OF_MEMORY", "0:125", "OutOfMemory"});
+  EXPECT_EQ(v.kind, EventKind::Crashed);
+  EXPECT_TRUE(v.out_of_memory);
+  EXPECT_NE(v.what.find("out of memory"), std::string::npos) << v.what;
+
+  v = classify_end({"FAILED", "137:0", "NonZeroExitCode"});
+  EXPECT_EQ(v.kind, EventKind::Crashed);
+  EXPECT_FALSE(v.timeout || v.out_of_memory);
+  EXPECT_NE(v.what.find("exit code 137 (SIGKILL"), std::string::npos) << v.what;
+
+  v = classify_end({"NODE_FAIL", "", "None"});
+  EXPECT_NE(v.what.find("node failed"), std::string::npos) << v.what;
+  EXPECT_EQ(v.what.find("reason"), std::string::npos) << v.what;
+
+  v = classify_end({"CANCELLED by 0", "0:0", ""});
+  EXPECT_NE(v.what.find("cancelled outside dpiflow"), std::string::npos) << v.what;
+  EXPECT_EQ(v.kind, EventKind::Crashed) << "not Cancelled: the run would take it for its own interrupt";
+
+  v = classify_end({});
+  EXPECT_NE(v.what.find("unknown"), std::string::npos) << v.what;
+}
+
 TEST(NetworkFs, NamesNetworkFileSystemsOnly) {
   EXPECT_EQ(network_fs_name(0x6969).value_or(""), "nfs");
   EXPECT_EQ(network_fs_name(long(0xFF534D42UL)).value_or(""), "cifs");
@@ -37,6 +69,21 @@ TEST(NetworkFs, NamesNetworkFileSystemsOnly) {
   EXPECT_FALSE(network_fs_name(0x58465342));  // xfs
   EXPECT_FALSE(network_fs_name(0x01021994));  // tmpfs
   EXPECT_FALSE(network_file_system("/tmp/some/store/not/yet/made.sqlite"));
+}
+
+TEST(SlurmExecutor, ARunForSlurmWithoutSlurmExits5AndCreatesNothing) {
+  testing::ScratchDir d;
+  const auto wf =
+      d.file("wf.yaml", "campaign: c\nstore: c.sqlite\ntasks:\n  a:\n    stage: noop\n    executor: slurm\n");
+  const char* path = std::getenv("PATH");
+  const std::string saved = path ? path : "";
+  ::setenv("PATH", (d.path + "/no-slurm-here").c_str(), 1);  // the child finds no sbatch
+  auto r = testing::dpiflow({"run", wf});
+  ::setenv("PATH", saved.c_str(), 1);
+  EXPECT_EQ(r.code, 5) << r.out << r.err;
+  EXPECT_NE(r.err.find("go to Slurm, but the Slurm client programs"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(d.path + "/c.sqlite"));
+  EXPECT_FALSE(std::filesystem::exists(d.path + "/c.sqlite.lock"));
 }
 
 }  // namespace
