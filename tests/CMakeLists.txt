@@ -1,6 +1,8 @@
 # One GoogleTest executable per folder (tests/<component>/*.cpp), labelled with the folder name and `fast`.
 # Files named slow_*.cpp go into test_<component>_slow, labelled `slow`: whole-run physics and fault-injection
 # tests that are too slow for the sanitizer pass (.ci/test runs `-L fast` under ASan/UBSan).
+# The sanitizer pass runs the fast tests only: it need not build the slow ones (DPIFLOW_BUILD_SLOW_TESTS=OFF).
+option(DPIFLOW_BUILD_SLOW_TESTS "build the slow tests (whole runs, fault injection, Slurm)" ON)
 set(DPIFLOW_TEST_FOLDERS core engine store run cli dem impact surface inhaler dispersion report)
 function(dpiflow_add_test_exe name label)
   add_executable(${name} ${ARGN})
@@ -22,7 +24,7 @@ foreach(folder IN LISTS DPIFLOW_TEST_FOLDERS)
   if(fast)
     dpiflow_add_test_exe(test_${folder} "fast;${folder}" ${fast})
   endif()
-  if(slow)
+  if(slow AND DPIFLOW_BUILD_SLOW_TESTS)
     dpiflow_add_test_exe(test_${folder}_slow "slow;${folder}" ${slow})
   endif()
 endforeach()
