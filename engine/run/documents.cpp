@@ -26,9 +26,11 @@ SpoolPaths spool_paths(const std::string& spool, const std::string& key, std::in
   return p;
 }
 
+// Three mkdir calls in the usual case (the spool exists, the attempt is new); create_directories, with its
+// stat of every component and its errors, when one fails.
 void make_attempt_dirs(const SpoolPaths& p) {
-  fs::create_directories(p.work_dir);
-  fs::create_directories(p.artefact_dir);
+  for (const std::string* d : {&p.dir, &p.work_dir, &p.artefact_dir})
+    if (::mkdir(d->c_str(), 0777) != 0) fs::create_directories(*d);
 }
 
 // Typed rows are most of a document's size (a stage II run logs millions of collision rows), so the

@@ -1,5 +1,9 @@
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <sstream>
 
 #include "engine/core/param_spec.hpp"
@@ -45,6 +49,26 @@ Json input_document(const StageInput& in) {
   }
   return Json{{"stage", in.stage},         {"key", in.key},           {"params", in.params},
               {"upstream", std::move(up)}, {"work_dir", in.work_dir}, {"artefact_dir", in.artefact_dir}};
+}
+
+// The sha256 of a program file, or "" if it cannot be read. Remembered per file identity (device, inode,
+// size, modification and change times): expanding 3,000 tasks of one program reads and hashes it once,
+// and an edited file has a new identity, so it is hashed again.
+std::string program_hash(const std::string& prog) {
+  struct stat sb {};
+  if (::stat(prog.c_str(), &sb) != 0) return "";
+  const std::string id = prog + '\0' + std::to_string(sb.st_dev) + ':' + std::to_string(sb.st_ino) + ':' +
+                         std::to_string(sb.st_size) + ':' + std::to_string(sb.st_mtim.tv_sec) + '.' +
+                         std::to_string(sb.st_mtim.tv_nsec) + ':' + std::to_string(sb.st_ctim.tv_sec) + '.' +
+                         std::to_string(sb.st_ctim.tv_nsec);
+  static std::mutex mu;
+  static std::map<std::string, std::string> known;
+  std::lock_guard<std::mutex> lock(mu);
+  if (auto it = known.find(id); it != known.end()) return it->second;
+  bool ok = false;
+  std::string bytes = slurp(prog, &ok);
+  if (!ok) return "";
+  return known[id] = sha256_hex(bytes);
 }
 
 std::string trim(const std::string& s) {
@@ -112,9 +136,7 @@ void register_command_stages(StageRegistry& registry) {
     }
     std::string err;
     std::string prog = resolve_program(argv[0], &err);
-    bool ok = false;
-    if (!prog.empty()) slurp(prog, &ok);
-    if (prog.empty() || !ok)
+    if (prog.empty() || program_hash(prog).empty())
       problems.push_back(
           Diagnostic{"", 0, 0, "command[0]", err.empty() ? "cannot read program " + prog : err});
   };
@@ -124,10 +146,9 @@ void register_command_stages(StageRegistry& registry) {
     std::string err;
     std::string prog = resolve_program(argv[0], &err);
     if (prog.empty()) throw std::invalid_argument("command stage: " + err);
-    bool ok = false;
-    std::string bytes = slurp(prog, &ok);
-    if (!ok) throw std::invalid_argument("command stage: cannot read program " + prog);
-    return sha256_hex(bytes);
+    std::string hash = program_hash(prog);
+    if (hash.empty()) throw std::invalid_argument("command stage: cannot read program " + prog);
+    return hash;
   };
   s.run = run_command;
   registry.add(std::move(s));

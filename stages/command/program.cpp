@@ -2,6 +2,8 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
@@ -51,6 +53,72 @@ std::string describe_status(int st) {
   return "wait status " + std::to_string(st);
 }
 
+namespace {
+
+// What the child does between clone and exec. It shares the worker's memory (CLONE_VM) while the worker waits
+// (CLONE_VFORK), so it only makes system calls: no allocation, no stdio, nothing written but its own stack.
+struct ChildSetup {
+  char** argv;
+  const char* cwd;  // nullptr = stay
+  int in_fd, out_fd;
+  pid_t parent;
+  sigset_t mask;  // the worker's signal mask, restored just before exec
+};
+
+void child_fail(const char* msg, std::size_t n, int code) {
+  [[maybe_unused]] auto w = ::write(2, msg, n);
+  ::_exit(code);
+}
+
+// A worker's handler must not run in the child (it would run on the worker's memory): handled signals go back
+// to their default, ignored ones stay ignored across exec as before, except SIGPIPE (the worker ignores it).
+void reset_handlers() {
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  for (int sig = 1; sig < NSIG; ++sig) {
+    struct sigaction old {};
+    if (::sigaction(sig, nullptr, &old) != 0) continue;
+    if (sig == SIGPIPE || (old.sa_handler != SIG_IGN && old.sa_handler != SIG_DFL))
+      ::sigaction(sig, &dfl, nullptr);
+  }
+}
+
+int child_main(void* arg) {
+  const auto* s = static_cast<const ChildSetup*>(arg);
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != s->parent) ::_exit(1);
+  ::dup2(s->in_fd, 0);
+  ::dup2(s->out_fd, 1);
+  reset_handlers();
+  if (s->cwd && ::chdir(s->cwd) != 0) {
+    const char msg[] = "dpiflow command stage: cannot enter the work directory\n";
+    child_fail(msg, sizeof msg - 1, 126);
+  }
+  ::sigprocmask(SIG_SETMASK, &s->mask, nullptr);
+  ::execv(s->argv[0], s->argv);
+  const char msg[] = "dpiflow command stage: exec failed\n";
+  child_fail(msg, sizeof msg - 1, 127);
+  return 127;
+}
+
+// Start the child as posix_spawn does (clone with CLONE_VM | CLONE_VFORK): no copy of the worker's page
+// tables, which fork paid for each task and the child then threw away at exec. Signals stay blocked
+// in the worker until the child has exec'd.
+pid_t start_child(ChildSetup& setup) {
+  constexpr std::size_t stack_size = 64 * 1024;
+  std::vector<char> stack(stack_size);
+  sigset_t all;
+  ::sigfillset(&all);
+  ::pthread_sigmask(SIG_SETMASK, &all, &setup.mask);
+  pid_t pid = ::clone(child_main, stack.data() + stack_size, CLONE_VM | CLONE_VFORK | SIGCHLD, &setup);
+  const int saved = errno;
+  ::pthread_sigmask(SIG_SETMASK, &setup.mask, nullptr);
+  errno = saved;
+  return pid;
+}
+
+}  // namespace
+
 ProgramRun run_program(const std::vector<std::string>& argv_s, const std::string& cwd,
                        const std::string& stdin_text) {
   int in[2], out[2];
@@ -60,24 +128,12 @@ ProgramRun run_program(const std::vector<std::string>& argv_s, const std::string
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
-  const pid_t parent = ::getpid();
-  pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) ::_exit(1);
-    ::dup2(in[0], 0);
-    ::dup2(out[1], 1);
-    ::signal(SIGPIPE, SIG_DFL);
-    if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) {
-      const char msg[] = "dpiflow command stage: cannot enter the work directory\n";
-      [[maybe_unused]] auto n = ::write(2, msg, sizeof msg - 1);
-      ::_exit(126);
-    }
-    ::execv(argv[0], argv.data());
-    const char msg[] = "dpiflow command stage: exec failed\n";
-    [[maybe_unused]] auto n = ::write(2, msg, sizeof msg - 1);
-    ::_exit(127);
+  ChildSetup setup{argv.data(), cwd.empty() ? nullptr : cwd.c_str(), in[0], out[1], ::getpid(), {}};
+  pid_t pid = start_child(setup);
+  if (pid < 0) {
+    const int e = errno;
+    for (int fd : {in[0], in[1], out[0], out[1]}) ::close(fd);
+    throw std::runtime_error(std::string("clone: ") + std::strerror(e));
   }
   ::close(in[0]);
   ::close(out[1]);
