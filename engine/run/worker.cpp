@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -85,6 +86,16 @@ void inject_fault(const std::string& stage) {
   ::kill(::getpid(), SIGKILL);
 }
 
+// The attempt's directories, if the stage left them empty (most do), go before the result is handed over:
+// the coordinator's clean-up then finds nothing to walk (a tree walk of three directories cost it about 20
+// system calls per task). A directory with files stays for the coordinator (artefacts are ingested).
+void remove_empty_dirs(const std::string& work_dir, const std::string& artefact_dir) {
+  if (work_dir.empty() || artefact_dir.empty()) return;
+  const auto parent = std::filesystem::path(work_dir).parent_path();
+  if (parent != std::filesystem::path(artefact_dir).parent_path()) return;
+  if (::rmdir(work_dir.c_str()) == 0 && ::rmdir(artefact_dir.c_str()) == 0) ::rmdir(parent.c_str());
+}
+
 }  // namespace
 
 ResultFile run_stage_attempt(const StageSpec& spec, const StageInput& input, std::int64_t attempt,
@@ -148,13 +159,15 @@ int worker_main(int in_fd, int out_fd, const StageRegistry& registry) {
     const std::string input_path = line.substr(4);
     Json doc;
     ResultFile r;
-    std::string result_path, stderr_path;
+    std::string result_path, stderr_path, work_dir, artefact_dir;
     try {
       doc = Json::parse(read_file(input_path));
       result_path = doc.at("result_path").get<std::string>();
       stderr_path = doc.at("stderr_path").get<std::string>();
       r.key = doc.at("key").get<std::string>();
       r.attempt = doc.at("attempt").get<std::int64_t>();
+      work_dir = doc.value("work_dir", "");
+      artefact_dir = doc.value("artefact_dir", "");
     } catch (const std::exception& e) {
       std::fprintf(stderr, "dpiflow worker: bad input document %s: %s\n", input_path.c_str(), e.what());
       return 2;
@@ -188,6 +201,7 @@ int worker_main(int in_fd, int out_fd, const StageRegistry& registry) {
     std::fflush(stderr);
     std::cout.flush();
     std::cerr.flush();
+    remove_empty_dirs(work_dir, artefact_dir);
     try {
       // Not fsynced: the file is a hand-over to the coordinator, not the record. A killed worker cannot tear
       // it (tmp + rename); a machine crash can lose it, and then the task runs again (the coordinator
