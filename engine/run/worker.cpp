@@ -12,7 +12,6 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 namespace dpiflow::run {
@@ -45,10 +44,12 @@ void reset_peak_rss() {
 
 double peak_rss_mb() {
   double mb = 0;
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("VmHWM:", 0) == 0) mb = std::stod(line.substr(6)) / 1024.0;
+  try {
+    const std::string status = read_file("/proc/self/status");
+    const auto at = status.find("\nVmHWM:");
+    if (at != std::string::npos) mb = std::strtod(status.c_str() + at + 7, nullptr) / 1024.0;
+  } catch (const std::exception&) {
+  }
   rusage kids{};
   ::getrusage(RUSAGE_CHILDREN, &kids);  // child programs (command stage): their lifetime maximum
   return std::max(mb, double(kids.ru_maxrss) / 1024.0);
