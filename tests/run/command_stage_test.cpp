@@ -1,6 +1,8 @@
 // The `command` stage in-process: stdin/stdout protocol, result.json fallback, failures, program hash.
 #include <gtest/gtest.h>
 
+#include <csignal>
+
 #include "engine/core/sha256.hpp"
 #include "run_test_util.hpp"
 
@@ -50,6 +52,24 @@ TEST(CommandStage, ProgramReadsInputOnStdinAndPrintsItsResult) {
   auto out = run_cmd(Json{{"command", {script, "hello"}}, {"factor", 2}});
   EXPECT_EQ(out.result["value"], 82);
   EXPECT_EQ(out.result["arg"], "hello");
+}
+
+// The program starts (clone with CLONE_VM | CLONE_VFORK) with no signal blocked and SIGPIPE at its default,
+// even though the caller blocks signals around the start and ignores SIGPIPE; an ignored SIGHUP stays
+// ignored.
+TEST(CommandStage, ProgramStartsWithTheCallersSignalStateButSigpipeDefault) {
+  ScratchDir d;
+  auto script = d.file("sig.sh",
+                       "#!/bin/sh\ncat >/dev/null\n"
+                       "s=$(grep -E 'SigBlk|SigIgn' /proc/self/status | tr -d '\\t\\n')\n"
+                       "echo \"{\\\"s\\\": \\\"$s\\\"}\"\n",
+                       true);
+  auto old_hup = ::signal(SIGHUP, SIG_IGN);
+  auto old_pipe = ::signal(SIGPIPE, SIG_IGN);
+  auto out = run_cmd(Json{{"command", {script}}}, d.path);
+  ::signal(SIGHUP, old_hup);
+  ::signal(SIGPIPE, old_pipe);
+  EXPECT_EQ(out.result["s"], "SigBlk:0000000000000000SigIgn:0000000000000001");
 }
 
 TEST(CommandStage, ResultJsonInTheWorkDirectoryIsTheFallback) {
