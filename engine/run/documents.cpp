@@ -26,9 +26,11 @@ SpoolPaths spool_paths(const std::string& spool, const std::string& key, std::in
   return p;
 }
 
+// Three mkdir calls in the usual case (the spool exists, the attempt is new); create_directories, with its
+// stat of every component and its errors, when one fails.
 void make_attempt_dirs(const SpoolPaths& p) {
-  fs::create_directories(p.work_dir);
-  fs::create_directories(p.artefact_dir);
+  for (const std::string* d : {&p.dir, &p.work_dir, &p.artefact_dir})
+    if (::mkdir(d->c_str(), 0777) != 0) fs::create_directories(*d);
 }
 
 // Typed rows are most of a document's size (a stage II run logs millions of collision rows), so the
@@ -248,12 +250,27 @@ void write_file_atomic(const std::string& path, const std::string& text, bool du
   }
 }
 
+// open, read until EOF, close: no stream objects (the worker and the coordinator read two small files per
+// task).
 std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path + ": " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot read " + path + ": " + std::strerror(errno));
+  std::string out;
+  char buf[16384];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n > 0) {
+      out.append(buf, std::size_t(n));
+    } else if (n == 0) {
+      break;
+    } else if (errno != EINTR) {
+      const int e = errno;
+      ::close(fd);
+      throw std::runtime_error("cannot read " + path + ": " + std::strerror(e));
+    }
+  }
+  ::close(fd);
+  return out;
 }
 
 std::string file_tail(const std::string& path, std::size_t max_bytes) {

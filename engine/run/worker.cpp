@@ -11,7 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
-#include <fstream>
+#include <filesystem>
 #include <iostream>
 
 namespace dpiflow::run {
@@ -44,10 +44,12 @@ void reset_peak_rss() {
 
 double peak_rss_mb() {
   double mb = 0;
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("VmHWM:", 0) == 0) mb = std::stod(line.substr(6)) / 1024.0;
+  try {
+    const std::string status = read_file("/proc/self/status");
+    const auto at = status.find("\nVmHWM:");
+    if (at != std::string::npos) mb = std::strtod(status.c_str() + at + 7, nullptr) / 1024.0;
+  } catch (const std::exception&) {
+  }
   rusage kids{};
   ::getrusage(RUSAGE_CHILDREN, &kids);  // child programs (command stage): their lifetime maximum
   return std::max(mb, double(kids.ru_maxrss) / 1024.0);
@@ -83,6 +85,16 @@ void inject_fault(const std::string& stage) {
   if (fd < 0) return;
   ::close(fd);
   ::kill(::getpid(), SIGKILL);
+}
+
+// The attempt's directories, if the stage left them empty (most do), go before the result is handed over:
+// the coordinator's clean-up then finds nothing to walk (a tree walk of three directories cost it about 20
+// system calls per task). A directory with files stays for the coordinator (artefacts are ingested).
+void remove_empty_dirs(const std::string& work_dir, const std::string& artefact_dir) {
+  if (work_dir.empty() || artefact_dir.empty()) return;
+  const auto parent = std::filesystem::path(work_dir).parent_path();
+  if (parent != std::filesystem::path(artefact_dir).parent_path()) return;
+  if (::rmdir(work_dir.c_str()) == 0 && ::rmdir(artefact_dir.c_str()) == 0) ::rmdir(parent.c_str());
 }
 
 }  // namespace
@@ -148,13 +160,15 @@ int worker_main(int in_fd, int out_fd, const StageRegistry& registry) {
     const std::string input_path = line.substr(4);
     Json doc;
     ResultFile r;
-    std::string result_path, stderr_path;
+    std::string result_path, stderr_path, work_dir, artefact_dir;
     try {
       doc = Json::parse(read_file(input_path));
       result_path = doc.at("result_path").get<std::string>();
       stderr_path = doc.at("stderr_path").get<std::string>();
       r.key = doc.at("key").get<std::string>();
       r.attempt = doc.at("attempt").get<std::int64_t>();
+      work_dir = doc.value("work_dir", "");
+      artefact_dir = doc.value("artefact_dir", "");
     } catch (const std::exception& e) {
       std::fprintf(stderr, "dpiflow worker: bad input document %s: %s\n", input_path.c_str(), e.what());
       return 2;
@@ -188,6 +202,7 @@ int worker_main(int in_fd, int out_fd, const StageRegistry& registry) {
     std::fflush(stderr);
     std::cout.flush();
     std::cerr.flush();
+    remove_empty_dirs(work_dir, artefact_dir);
     try {
       // Not fsynced: the file is a hand-over to the coordinator, not the record. A killed worker cannot tear
       // it (tmp + rename); a machine crash can lose it, and then the task runs again (the coordinator
