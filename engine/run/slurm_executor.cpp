@@ -274,11 +274,19 @@ std::vector<std::string> SlurmExecutor::arrays() const {
   return {a.begin(), a.end()};
 }
 
+// The result files that appeared: one listing of the spool, not a stat per job (on a network file system
+// each stat of a missing file is a round trip to the server).
 std::vector<Event> SlurmExecutor::check_results() {
   std::vector<Event> events;
+  if (inflight_.empty()) return events;
+  std::set<std::string> present;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(opt_.spool, ec)) {
+    const std::string n = entry.path().filename().string();
+    if (n.size() > 12 && n.compare(n.size() - 12, 12, ".result.json") == 0) present.insert(n);
+  }
   for (auto it = inflight_.begin(); it != inflight_.end();) {
-    std::error_code ec;
-    if (fs::exists(it->second.paths.result, ec)) {
+    if (present.count(fs::path(it->second.paths.result).filename().string())) {
       events.push_back(finished(it->second));
       it = inflight_.erase(it);
     } else {
@@ -344,7 +352,7 @@ std::vector<Event> SlurmExecutor::poll(double wait_s) {
     last_queue_ = Clock::now();
     last_results_ = last_queue_;
     for (auto& e : check_queue()) events.push_back(std::move(e));
-  } else if (seconds_since(last_results_) >= 0.2) {
+  } else if (seconds_since(last_results_) >= 0.5) {
     last_results_ = Clock::now();
     for (auto& e : check_results()) events.push_back(std::move(e));
   }
@@ -377,9 +385,11 @@ std::vector<Event> SlurmExecutor::cancel_all() {
   }
   spdlog::warn("cancelling {} Slurm job(s): scancel{} (use `run --detach` to leave them running)",
                inflight_.size(), list);
-  std::vector<std::string> elements;
+  std::vector<std::string> elements;  // not whole arrays: an adopted array may hold jobs of another campaign
   for (const auto& [attempt, f] : inflight_) elements.push_back(f.element);
-  client_.cancel(elements);
+  for (std::size_t b = 0; b < elements.size(); b += 1000)
+    client_.cancel({elements.begin() + std::ptrdiff_t(b),
+                    elements.begin() + std::ptrdiff_t(std::min(elements.size(), b + 1000))});
   for (auto& [attempt, f] : inflight_) {
     Event e;
     e.key = f.key;
