@@ -6,6 +6,7 @@
 #include <limits>
 #include <set>
 
+#include "engine/core/row_file.hpp"
 #include "store/store_impl.hpp"
 
 namespace fs = std::filesystem;
@@ -75,6 +76,89 @@ void bind_cell(sql::Stmt& s, int i, const Json& v, ColumnType t) {
   }
 }
 
+// A streamed cell (from a row file): "" if it fits column type `t`; else what is wrong. The same rules as
+// check_cell.
+std::string check_cell(const Cell& v, ColumnType t) {
+  switch (v.kind) {
+    case Cell::Kind::Null:
+      return "";
+    case Cell::Kind::Integer:
+      if (t == ColumnType::Text) return "expected a string, got " + std::to_string(v.i);
+      return "";
+    case Cell::Kind::Real:
+      if (!std::isfinite(v.d)) return "non-finite number (NaN or Inf) is not allowed";
+      if (t == ColumnType::Text) return "expected a string, got " + Json(v.d).dump();
+      if (t == ColumnType::Integer && !(v.d == std::floor(v.d) && std::fabs(v.d) < 9.0e15))
+        return "expected an integer, got " + Json(v.d).dump();
+      return "";
+    case Cell::Kind::Text:
+      if (t != ColumnType::Text) return "expected a number, got " + Json(std::string(v.s)).dump();
+      return "";
+  }
+  return "";
+}
+
+void bind_cell(sql::Stmt& s, int i, const Cell& v, ColumnType t) {
+  switch (v.kind) {
+    case Cell::Kind::Null:
+      s.bind_null(i);
+      break;
+    case Cell::Kind::Integer:
+      if (t == ColumnType::Real)
+        s.bind(i, double(v.i));
+      else
+        s.bind(i, v.i);
+      break;
+    case Cell::Kind::Real:
+      if (t == ColumnType::Integer)
+        s.bind(i, std::int64_t(v.d));
+      else
+        s.bind(i, v.d);
+      break;
+    case Cell::Kind::Text:
+      s.bind(i, v.s);
+      break;
+  }
+}
+
+// The rows of a streamed table from its row file, in chunks (never all in memory), each row validated as
+// check_task validates returned rows; a file cut short or damaged throws before the transaction commits.
+void insert_streamed(sql::Db& db, const std::string& key, const TableWrite& w) {
+  const Rows& rows = *w.rows;
+  try {
+    RowFileReader in(rows.file);
+    if (in.columns() != rows.columns)
+      throw StoreError("table " + w.table + ": row file " + rows.file + " holds other columns");
+    if (in.declared_rows() != rows.count)
+      throw StoreError("table " + w.table + ": row file " + rows.file + " holds " +
+                       std::to_string(in.declared_rows()) + " rows, the result says " +
+                       std::to_string(rows.count));
+    auto ins = db.use(w.insert_sql);
+    std::vector<Cell> row;
+    std::int64_t r = 0;
+    // Every parameter is bound again for each row, so the statement is only reset (sqlite3_reset keeps the
+    // bindings): the key is bound once.
+    ins->bind(1, key);
+    while (in.next(row)) {
+      ins->bind(2, r);
+      for (std::size_t k = 0; k < row.size(); ++k) {
+        if (row[k].kind != Cell::Kind::Integer || w.types[k] == ColumnType::Text) {  // the common case: ok
+          auto problem = check_cell(row[k], w.types[k]);
+          if (!problem.empty())
+            throw StoreError("table " + w.table + ", row " + std::to_string(r) + ", column '" +
+                             rows.columns[k] + "': " + problem);
+        }
+        bind_cell(*ins, int(k) + 3, row[k], w.types[k]);
+      }
+      ins->run();
+      sqlite3_reset(ins->raw());
+      ++r;
+    }
+  } catch (const RowFileError& e) {
+    throw StoreError(std::string("table ") + w.table + ": " + e.what());
+  }
+}
+
 std::string check_task(sql::Db& db, const StageRegistry* registry, const FinishedTask& t, Checked* out) {
   const std::string who = "task " + short_key(t.key);
   std::string stage;
@@ -127,6 +211,12 @@ std::string check_task(sql::Db& db, const StageRegistry* registry, const Finishe
       cols += ", " + sql::quote_ident(cname);
       params += ", ?";
       w.types.push_back(cs->type);
+    }
+    if (!rows.file.empty()) {  // streamed: its cells are checked as they are inserted (insert_streamed)
+      if (!rows.data.empty()) return where + ": table " + tname + ": both a row file and rows";
+      w.insert_sql = "INSERT INTO " + sql::quote_ident(tname) + " (" + cols + ") VALUES (" + params + ")";
+      c.writes.push_back(std::move(w));
+      continue;
     }
     if (!rows.data.is_array()) return where + ": table " + tname + ": rows are not an array";
     std::size_t r = 0;
@@ -274,6 +364,10 @@ void Store::ingest(std::vector<FinishedTask>& batch) {
           del->run();
         }
       for (const auto& w : c.writes) {
+        if (!w.rows->file.empty()) {
+          insert_streamed(db, t.key, w);
+          continue;
+        }
         auto ins = db.use(w.insert_sql);
         std::int64_t r = 0;
         for (const auto& row : w.rows->data) {

@@ -3,11 +3,17 @@
 //
 // A stage is a pure function of its canonical parameters and its upstream results: same key, same result.
 #pragma once
+#include <concepts>
+#include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <map>
+#include <memory>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/core/diagnostic.hpp"
@@ -64,9 +70,16 @@ struct ViewSpec {
 
 // ---- what a stage is given --------------------------------------------------------------------------------
 // Rows of one typed table: column names (as declared) and an array of rows, each an array of cells.
+// Engine use: rows a worker streamed to a spool file (StageContext::rows) travel as `file` (a row file,
+// engine/core/row_file.hpp, holding `count` rows) with `data` empty; stages never see such a Rows.
 struct Rows {
+  Rows() = default;
+  Rows(std::vector<std::string> cols, Json rows = Json::array())
+      : columns(std::move(cols)), data(std::move(rows)) {}
   std::vector<std::string> columns;
   Json data = Json::array();
+  std::string file;
+  std::int64_t count = 0;
 };
 
 struct UpstreamInput {
@@ -103,12 +116,58 @@ class StageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// One typed cell of a streamed row: null, an integer (bool: 0/1), a real or a text. A Text cell views the
+// caller's string, which must outlive the append() call only.
+struct Cell {
+  enum class Kind : std::uint8_t { Null = 0, Integer = 1, Real = 2, Text = 3 };
+  Kind kind = Kind::Null;
+  std::int64_t i = 0;
+  double d = 0;
+  std::string_view s;
+
+  Cell() = default;
+  Cell(std::nullptr_t) {}
+  template <std::integral T>
+  Cell(T v) : kind(Kind::Integer), i(static_cast<std::int64_t>(v)) {}
+  template <std::floating_point T>
+  Cell(T v) : kind(Kind::Real), d(static_cast<double>(v)) {}
+  Cell(const char* v) : kind(Kind::Text), s(v) {}
+  Cell(std::string_view v) : kind(Kind::Text), s(v) {}
+  Cell(const std::string& v) : kind(Kind::Text), s(v) {}
+};
+
+// Where a stage streams the rows of one declared table (StageContext::rows), one row at a time, each with
+// one cell per column in the order given when it was opened. A row holding a NaN or Inf is refused
+// (StageError), as in a returned table.
+class RowWriter {
+ public:
+  virtual ~RowWriter() = default;
+  virtual void write_row(std::span<const Cell> row) = 0;
+  void append(std::initializer_list<Cell> row) { write_row(std::span<const Cell>(row.begin(), row.size())); }
+  virtual std::int64_t rows() const = 0;  // appended so far
+};
+
 // Services the engine offers a running stage. Progress goes to the coordinator's live display.
 class StageContext {
  public:
-  virtual ~StageContext() = default;
+  StageContext();
+  virtual ~StageContext();
+  StageContext(const StageContext&) = delete;
+  StageContext& operator=(const StageContext&) = delete;
   virtual void progress(double /*fraction 0..1*/, const std::string& /*note*/) {}
   virtual bool cancelled() const { return false; }
+  // A sink for the rows of the declared table `table` with these columns: the rows are stored as if the
+  // stage had returned them in StageOutput::tables, without the stage holding them all. A worker streams
+  // them to a file in the attempt's spool directory (docs/running.md, "Spool"); this default keeps them in
+  // memory. The same table again gives the same writer (StageError if the columns differ); a table is given
+  // either here or in StageOutput::tables, not both.
+  virtual RowWriter& rows(const std::string& table, const std::vector<std::string>& columns);
+  // Engine use: the rows given to the default sink, moved out (as StageOutput::tables).
+  std::map<std::string, Rows> take_rows();
+
+ private:
+  struct Memory;
+  std::unique_ptr<Memory> mem_;
 };
 
 // ---- the declaration --------------------------------------------------------------------------------------

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/core/row_file.hpp"
+
 namespace dpiflow::run {
 namespace fs = std::filesystem;
 
@@ -23,6 +25,7 @@ SpoolPaths spool_paths(const std::string& spool, const std::string& key, std::in
   p.dir = base + ".d";
   p.work_dir = p.dir + "/work";
   p.artefact_dir = p.dir + "/artefacts";
+  p.rows_dir = p.dir + "/rows";
   return p;
 }
 
@@ -41,7 +44,12 @@ static Json rows_to_json(std::map<std::string, Rows>&& tables) {
   for (auto& [name, rows] : tables) {
     Json& e = t[name];
     e["columns"] = std::move(rows.columns);
-    e["data"] = std::move(rows.data);
+    if (!rows.file.empty()) {  // streamed: a reference to the row file
+      e["file"] = std::move(rows.file);
+      e["rows"] = rows.count;
+    } else {
+      e["data"] = std::move(rows.data);
+    }
   }
   tables.clear();
   return t;
@@ -53,7 +61,13 @@ static std::map<std::string, Rows> rows_from_json(Json&& t) {
   for (auto& [name, v] : t.items()) {
     Rows r;
     r.columns = v.at("columns").get<std::vector<std::string>>();
-    r.data = std::move(v.at("data"));
+    if (v.contains("file")) {
+      r.file = v.at("file").get<std::string>();
+      r.count = v.at("rows").get<std::int64_t>();
+      if (r.file.empty()) throw std::runtime_error("table " + name + ": empty row file name");
+    } else {
+      r.data = std::move(v.at("data"));
+    }
     out.emplace(name, std::move(r));
   }
   return out;
@@ -200,6 +214,13 @@ std::optional<ResultFile> read_result_file(const std::string& path, const std::s
       // this catches a non-number result document.
       if (!r.output.result.is_object()) return fail("result file " + path + ": result is not a JSON object");
       if (!output_finite(r.output)) return fail("result file " + path + ": non-finite number");
+      // Streamed rows: each row file complete (its trailer: count and checksum) and the one the result
+      // names; a file cut short by a crash, or damaged since, fails the attempt here (retryable).
+      for (const auto& [name, rows] : r.output.tables) {
+        if (rows.file.empty()) continue;
+        auto bad = verify_row_file(rows.file, rows.columns, rows.count);
+        if (!bad.empty()) return fail("result file " + path + ", table " + name + ": " + bad);
+      }
     } else {
       r.error = j.value("error", "");
       r.retryable = j.value("retryable", true);

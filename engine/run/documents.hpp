@@ -4,6 +4,8 @@
 //   <spool>/<key>.<attempt>.stderr        the attempt's stdout+stderr (its tail is recorded on failure)
 //   <spool>/<key>.<attempt>.d/work        scratch directory of the attempt
 //   <spool>/<key>.<attempt>.d/artefacts   files kept with the result (moved into the store on ingest)
+//   <spool>/<key>.<attempt>.d/rows/<table>.rows  rows the stage streamed (engine/core/row_file.hpp); the
+//                                         result file names them instead of holding the rows
 #pragma once
 #include <cstdint>
 #include <optional>
@@ -15,7 +17,7 @@
 namespace dpiflow::run {
 
 struct SpoolPaths {
-  std::string input, result, stderr_file, dir, work_dir, artefact_dir;
+  std::string input, result, stderr_file, dir, work_dir, artefact_dir, rows_dir;
 };
 SpoolPaths spool_paths(const std::string& spool, const std::string& key, std::int64_t attempt);
 // Create the attempt's work and artefact directories (and the spool itself).
@@ -46,7 +48,8 @@ struct ResultFile {
 };
 Json result_to_json(const ResultFile& r);
 Json result_to_json(ResultFile&& r);
-// Parse and validate a result file; nullopt (with *why) if missing, truncated, not ours or not finite.
+// Parse and validate a result file; nullopt (with *why) if missing, truncated, not ours or not finite, or
+// if a row file it names is missing, cut short or damaged (read through once, in bounded memory).
 std::optional<ResultFile> read_result_file(const std::string& path, const std::string& key,
                                            std::int64_t attempt, std::string* why = nullptr);
 

@@ -422,8 +422,11 @@ void Execution::flush() {
   if (batch_.empty()) return;
   std::vector<char> ok(batch_.size(), 1);
   std::vector<std::string> errors(batch_.size());
+  const auto t0 = Clock::now();
   try {
     store_.ingest(batch_);
+    spdlog::debug("ingested {} tasks in {:.3f} s", batch_.size(),
+                  std::chrono::duration<double>(Clock::now() - t0).count());
   } catch (const std::exception&) {
     for (std::size_t b = 0; b < batch_.size(); ++b) {
       std::vector<store::FinishedTask> one;

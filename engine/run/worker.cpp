@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -13,6 +14,10 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <map>
+#include <memory>
+
+#include "engine/core/row_file.hpp"
 
 namespace dpiflow::run {
 namespace {
@@ -55,7 +60,55 @@ double peak_rss_mb() {
   return std::max(mb, double(kids.ru_maxrss) / 1024.0);
 }
 
-class NullContext : public StageContext {};
+// The context of an attempt: rows given to ctx.rows() go to one row file per table in `rows_dir` (the
+// attempt's spool directory), or stay in memory without one (the inline executor).
+class AttemptContext : public StageContext {
+ public:
+  AttemptContext(const StageSpec& spec, std::string rows_dir) : spec_(spec), dir_(std::move(rows_dir)) {}
+
+  RowWriter& rows(const std::string& table, const std::vector<std::string>& columns) override {
+    if (std::none_of(spec_.tables.begin(), spec_.tables.end(),
+                     [&](const TableSpec& t) { return t.name == table; }))
+      throw StageError("stage " + spec_.name + " streams rows of table '" + table +
+                       "', which it does not declare");
+    if (dir_.empty()) return StageContext::rows(table, columns);
+    auto it = files_.find(table);
+    if (it != files_.end()) {
+      if (it->second->columns() != columns)
+        throw StageError("table " + table + " opened again with other columns");
+      return *it->second;
+    }
+    std::filesystem::create_directories(dir_);
+    auto w = std::make_unique<RowFileWriter>(dir_ + "/" + table + ".rows", table, columns);
+    return *files_.emplace(table, std::move(w)).first->second;
+  }
+
+  // The streamed tables into the output: rows kept in memory as rows, files closed (their trailers written)
+  // and referenced.
+  void finish(StageOutput& out) {
+    auto add = [&](const std::string& name, Rows rows) {
+      if (out.tables.count(name))
+        throw StageError("stage " + spec_.name + " gave table " + name +
+                         " both in its output and through ctx.rows()");
+      out.tables.emplace(name, std::move(rows));
+    };
+    for (auto& [name, rows] : take_rows()) add(name, std::move(rows));
+    for (auto& [name, w] : files_) {
+      w->close();
+      Rows r;
+      r.columns = w->columns();
+      r.file = w->path();
+      r.count = w->rows();
+      add(name, std::move(r));
+    }
+    files_.clear();
+  }
+
+ private:
+  const StageSpec& spec_;
+  std::string dir_;
+  std::map<std::string, std::unique_ptr<RowFileWriter>> files_;
+};
 
 bool write_line(int fd, const std::string& s) {
   const char* p = s.data();
@@ -89,7 +142,8 @@ void inject_fault(const std::string& stage) {
 
 // The attempt's directories, if the stage left them empty (most do), go before the result is handed over:
 // the coordinator's clean-up then finds nothing to walk (a tree walk of three directories cost it about 20
-// system calls per task). A directory with files stays for the coordinator (artefacts are ingested).
+// system calls per task). A directory with files stays for the coordinator (artefacts are ingested; row
+// files, in the .d directory's rows/, keep it too).
 void remove_empty_dirs(const std::string& work_dir, const std::string& artefact_dir) {
   if (work_dir.empty() || artefact_dir.empty()) return;
   const auto parent = std::filesystem::path(work_dir).parent_path();
@@ -100,7 +154,7 @@ void remove_empty_dirs(const std::string& work_dir, const std::string& artefact_
 }  // namespace
 
 ResultFile run_stage_attempt(const StageSpec& spec, const StageInput& input, std::int64_t attempt,
-                             bool measure_rss) {
+                             bool measure_rss, const std::string& rows_dir) {
   ResultFile r;
   r.key = input.key;
   r.attempt = attempt;
@@ -108,9 +162,10 @@ ResultFile run_stage_attempt(const StageSpec& spec, const StageInput& input, std
   // In a worker (measure_rss) the CPU time includes the programs a task runs; inline, the thread's own.
   const double cpu0 = measure_rss ? cpu_seconds() : thread_cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
-  NullContext ctx;
+  AttemptContext ctx(spec, rows_dir);
   try {
     r.output = spec.run(input, ctx);
+    ctx.finish(r.output);
     r.ok = true;
     if (!r.output.result.is_object()) {
       r.ok = false;
@@ -189,7 +244,11 @@ int worker_main(int in_fd, int out_fd, const StageRegistry& registry) {
         throw StageError("this dpiflow build has no stage '" + doc.at("stage").get<std::string>() + "'");
       inject_fault(spec->name);
       StageInput in = input_from_json(std::move(doc));
-      r = run_stage_attempt(*spec, in, r.attempt);
+      // Streamed rows go next to the attempt's work directory: <spool>/<key>.<attempt>.d/rows.
+      const std::string rows_dir = in.work_dir.empty()
+                                       ? std::string()
+                                       : (std::filesystem::path(in.work_dir).parent_path() / "rows").string();
+      r = run_stage_attempt(*spec, in, r.attempt, true, rows_dir);
     } catch (const StageError& e) {
       r.ok = false;
       r.retryable = false;

@@ -1,5 +1,6 @@
 #include "stages/inhaler/inhaler_stage.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -356,7 +357,7 @@ RunLog run_inhaler(const InhalerConfig& cfg, const std::function<bool(double)>& 
   return tr.log();
 }
 
-StageOutput make_output(const InhalerConfig& cfg, const RunLog& log) {
+StageOutput make_output(const InhalerConfig& cfg, const RunLog& log, StageContext* ctx) {
   StageOutput out;
   const double q = dem::flow_rate_from_inlet_velocity(cfg.geometry, cfg.inlet_velocity);
   out.result = summarize(log, cfg.series_bin);
@@ -367,28 +368,35 @@ StageOutput make_output(const InhalerConfig& cfg, const RunLog& log) {
   out.result["injection_duration_s"] = emptying_time(cfg);
   out.result["region_names"] = dem::aerolizer_region_names();
 
-  Rows col;
-  col.columns = {"carrier",
-                 "k",
-                 "t_s",
-                 "partner",
-                 "partner_id",
-                 "region",
-                 "x_m",
-                 "y_m",
-                 "z_m",
-                 "vn_m_s",
-                 "vt_m_s",
-                 "impact_velocity_m_s",
-                 "impact_angle_deg",
-                 "energy_j",
-                 "energy_normal_j",
-                 "carrier_diameter_um"};
-  for (const auto& e : log.impacts)
-    col.data.push_back(Json::array({e.carrier, e.k, e.t, e.with_carrier ? "carrier" : "wall", e.partner_id,
-                                    region_name(e.region), e.x, e.y, e.z, e.vn, e.vt, e.v, e.angle_deg,
-                                    e.energy, e.energy_normal, e.diameter * 1e6}));
-  out.tables["inhaler_collision"] = std::move(col);
+  const std::vector<std::string> col_columns = {"carrier",
+                                                "k",
+                                                "t_s",
+                                                "partner",
+                                                "partner_id",
+                                                "region",
+                                                "x_m",
+                                                "y_m",
+                                                "z_m",
+                                                "vn_m_s",
+                                                "vt_m_s",
+                                                "impact_velocity_m_s",
+                                                "impact_angle_deg",
+                                                "energy_j",
+                                                "energy_normal_j",
+                                                "carrier_diameter_um"};
+  // Millions of rows: streamed through the context's sink (a worker writes them to a row file as they come)
+  // instead of being built as a table of JSON cells (about 0.7 KB per row).
+  StageContext local;
+  RowWriter& col = (ctx ? *ctx : local).rows("inhaler_collision", col_columns);
+  std::vector<std::string> region_names;  // region_name() of 0 .. kRegionCount + 1, then "unknown"
+  for (int r = 0; r <= dem::kRegionCount + 2; ++r) region_names.push_back(region_name(r));
+  for (const auto& e : log.impacts) {
+    const auto ri = std::size_t(std::clamp(e.region, 0, dem::kRegionCount + 2));
+    const std::string_view reg = e.region < 0 ? region_names.back() : region_names[ri];
+    col.append({e.carrier, e.k, e.t, e.with_carrier ? "carrier" : "wall", e.partner_id, reg, e.x, e.y, e.z,
+                e.vn, e.vt, e.v, e.angle_deg, e.energy, e.energy_normal, e.diameter * 1e6});
+  }
+  if (!ctx) out.tables["inhaler_collision"] = std::move(local.take_rows().at("inhaler_collision"));
 
   Rows car;
   car.columns = {"carrier",  "carrier_diameter_um", "inject_time_s",  "exit_time_s",
@@ -477,7 +485,7 @@ StageSpec inhaler_stage_spec() {
       throw StageError(std::string("inhaler: ") + e.what());
     }
     if (log.counters.end_reason == "cancelled") throw StageError("inhaler: cancelled");
-    auto out = make_output(cfg, log);
+    auto out = make_output(cfg, log, &ctx);
     if (!all_finite(out.result)) throw StageError("inhaler: non-finite value in the summary");
     return out;
   };

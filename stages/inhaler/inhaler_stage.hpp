@@ -17,7 +17,8 @@ InhalerConfig config_from_params(const Json& params);
 std::unique_ptr<dem::FlowField> make_flow(const InhalerConfig& cfg);
 // One whole run: inject, track, log. progress(fraction) returning false cancels.
 RunLog run_inhaler(const InhalerConfig& cfg, const std::function<bool(double)>& progress = {});
-// Summary + typed rows.
-StageOutput make_output(const InhalerConfig& cfg, const RunLog& log);
+// Summary + typed rows. With `ctx`, the collision rows go to ctx->rows("inhaler_collision") (streamed by a
+// worker) instead of the output's tables.
+StageOutput make_output(const InhalerConfig& cfg, const RunLog& log, StageContext* ctx = nullptr);
 
 }  // namespace dpiflow::inhaler

@@ -95,7 +95,12 @@ TEST(InhalerStage, RunReturnsConsistentTables) {
   StageContext ctx;
   const auto out = spec().run(in, ctx);
   EXPECT_TRUE(all_finite(out.result));
-  const auto& col_rows = out.tables.at("inhaler_collision");
+  // The collision rows are streamed through the context (a worker writes them to a row file), the others
+  // returned.
+  EXPECT_EQ(out.tables.count("inhaler_collision"), 0u);
+  auto streamed = ctx.take_rows();
+  ASSERT_EQ(streamed.size(), 1u);
+  const auto& col_rows = streamed.at("inhaler_collision");
   const auto& car = out.tables.at("inhaler_carrier");
   ASSERT_EQ(car.data.size(), 8u);
   const std::size_t wall = out.result["wall_impacts"], pairs = out.result["carrier_impacts"];
@@ -124,6 +129,8 @@ TEST(InhalerStage, RunReturnsConsistentTables) {
     EXPECT_GE(r[cd].get<double>(), 70);
     EXPECT_LE(r[cd].get<double>(), 130);
   }
-  const auto again = spec().run(in, ctx);
+  StageContext ctx2;
+  const auto again = spec().run(in, ctx2);
   EXPECT_EQ(again.result, out.result);  // a pure function of its params
+  EXPECT_EQ(ctx2.take_rows().at("inhaler_collision").data, col_rows.data);
 }
