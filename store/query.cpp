@@ -209,7 +209,22 @@ int Reader::authorize(void* self, int action, const char* a1, const char* a2, co
   }
 }
 
+namespace {
+// Collects a query's rows into a Table.
+struct Collect : RowSink {
+  Table t;
+  void columns(const std::vector<std::string>& names) override { t.columns = names; }
+  void row(const std::vector<Json>& cells) override { t.rows.push_back(cells); }
+};
+}  // namespace
+
 Table Reader::run(const std::string& text, const std::vector<Json>& params) {
+  Collect c;
+  run(text, params, c);
+  return std::move(c.t);
+}
+
+void Reader::run(const std::string& text, const std::vector<Json>& params, RowSink& sink) {
   denied_.clear();
   timed_out_ = false;
   // at most a year ahead: a larger (or infinite) limit would overflow the clock's integer nanoseconds
@@ -246,15 +261,19 @@ Table Reader::run(const std::string& text, const std::vector<Json>& params) {
     }
     if (brc != SQLITE_OK) throw QueryError("cannot bind parameter " + std::to_string(k));
   }
-  Table t;
   const int n = sqlite3_column_count(raw);
-  for (int c = 0; c < n; ++c) t.columns.push_back(sqlite3_column_name(raw, c));
+  {
+    std::vector<std::string> names;
+    for (int c = 0; c < n; ++c) names.push_back(sqlite3_column_name(raw, c));
+    sink.columns(names);
+  }
+  std::vector<Json> row;
+  row.reserve(std::size_t(n));
   for (;;) {
     rc = sqlite3_step(raw);
     if (rc == SQLITE_DONE) break;
     if (rc != SQLITE_ROW) fail_step("SQL error: ");
-    std::vector<Json> row;
-    row.reserve(std::size_t(n));
+    row.clear();
     for (int c = 0; c < n; ++c) {
       switch (sqlite3_column_type(raw, c)) {
         case SQLITE_INTEGER:
@@ -272,9 +291,8 @@ Table Reader::run(const std::string& text, const std::vector<Json>& params) {
         }
       }
     }
-    t.rows.push_back(std::move(row));
+    sink.row(row);
   }
-  return t;
 }
 
 std::vector<std::string> Reader::views() {
@@ -295,6 +313,18 @@ std::vector<std::string> Reader::columns_of(const std::string& view) {
 }
 
 Table Reader::query(const ViewQuery& q) {
+  Collect c;
+  query(q, c);
+  return std::move(c.t);
+}
+
+void Reader::query(const ViewQuery& q, RowSink& sink) {
+  std::vector<Json> params;
+  const std::string text = view_sql(q, params);
+  run(text, params, sink);
+}
+
+std::string Reader::view_sql(const ViewQuery& q, std::vector<Json>& params) {
   const auto cols = columns_of(q.view);
   auto check_col = [&](const std::string& c, const char* where) {
     if (std::find(cols.begin(), cols.end(), c) == cols.end())
@@ -311,7 +341,6 @@ Table Reader::query(const ViewQuery& q) {
   }
   std::string text = "SELECT " + sel + " FROM " + sql::quote_ident(q.view);
   std::vector<std::string> conds;
-  std::vector<Json> params;
   for (const auto& w : q.where) {
     auto t = parse_where(w);
     check_col(t.column, "--where");
@@ -356,11 +385,15 @@ Table Reader::query(const ViewQuery& q) {
     text += " LIMIT ?";
     params.push_back(*q.limit);
   }
-  return run(text, params);
+  return text;
 }
 
 Table Reader::sql(const std::string& text) {
   return run(text, {});
+}
+
+void Reader::sql(const std::string& text, RowSink& sink) {
+  run(text, {}, sink);
 }
 
 Json Reader::summary() {
@@ -495,33 +528,63 @@ std::string csv_text(const Json& v) {
 
 }  // namespace
 
-void write_table(const Table& t, Format f, std::ostream& out) {
-  if (f == Format::Json) {
-    // ordered_json keeps the columns in the query's order.
-    using OJson = nlohmann::ordered_json;
-    auto scalar = [](const Json& v) -> OJson {
-      if (v.is_null()) return OJson(nullptr);
-      if (v.is_number_integer()) return OJson(v.get<std::int64_t>());
-      if (v.is_number()) return OJson(v.get<double>());
-      if (v.is_string()) return OJson(v.get<std::string>());
-      return OJson::parse(v.dump());
-    };
-    OJson arr = OJson::array();
-    for (const auto& r : t.rows) {
-      OJson o = OJson::object();
-      for (std::size_t c = 0; c < t.columns.size(); ++c) o[t.columns[c]] = scalar(r[c]);
-      arr.push_back(std::move(o));
-    }
-    out << arr.dump(1) << "\n";
+// One row of the json format: the object write_table's array holds, as nlohmann's dump(1) indents it there.
+static std::string json_row(const std::vector<std::string>& columns, const std::vector<Json>& r) {
+  // ordered_json keeps the columns in the query's order.
+  using OJson = nlohmann::ordered_json;
+  auto scalar = [](const Json& v) -> OJson {
+    if (v.is_null()) return OJson(nullptr);
+    if (v.is_number_integer()) return OJson(v.get<std::int64_t>());
+    if (v.is_number()) return OJson(v.get<double>());
+    if (v.is_string()) return OJson(v.get<std::string>());
+    return OJson::parse(v.dump());
+  };
+  OJson o = OJson::object();
+  for (std::size_t c = 0; c < columns.size(); ++c) o[columns[c]] = scalar(r[c]);
+  std::string text = o.dump(1), out = " ";
+  out.reserve(text.size() + 32);
+  for (char ch : text) {  // one more level of indentation (no raw newline inside a dumped string)
+    out += ch;
+    if (ch == '\n') out += ' ';
+  }
+  return out;
+}
+
+void TableWriter::columns(const std::vector<std::string>& names) {
+  t_.columns = names;
+  if (f_ == Format::Csv) {
+    for (std::size_t c = 0; c < names.size(); ++c) out_ << (c ? "," : "") << csv_text(names[c]);
+    out_ << "\r\n";
+  }
+}
+
+void TableWriter::row(const std::vector<Json>& cells) {
+  if (f_ == Format::Csv) {
+    for (std::size_t c = 0; c < cells.size(); ++c) out_ << (c ? "," : "") << csv_text(cells[c]);
+    out_ << "\r\n";
+  } else if (f_ == Format::Json) {
+    out_ << (n_ ? ",\n" : "[\n") << json_row(t_.columns, cells);
+  } else {
+    t_.rows.push_back(cells);
+  }
+  ++n_;
+}
+
+void TableWriter::finish() {
+  if (f_ == Format::Csv) return;
+  if (f_ == Format::Json) {
+    out_ << (n_ ? "\n]\n" : "[]\n");
     return;
   }
-  if (f == Format::Csv) {
-    for (std::size_t c = 0; c < t.columns.size(); ++c) out << (c ? "," : "") << csv_text(t.columns[c]);
-    out << "\r\n";
-    for (const auto& r : t.rows) {
-      for (std::size_t c = 0; c < r.size(); ++c) out << (c ? "," : "") << csv_text(r[c]);
-      out << "\r\n";
-    }
+  write_table(t_, f_, out_);
+}
+
+void write_table(const Table& t, Format f, std::ostream& out) {
+  if (f != Format::Table) {
+    TableWriter w(f, out);
+    w.columns(t.columns);
+    for (const auto& r : t.rows) w.row(r);
+    w.finish();
     return;
   }
   std::vector<std::size_t> w(t.columns.size());

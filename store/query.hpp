@@ -32,6 +32,14 @@ struct Table {
   std::vector<std::vector<Json>> rows;
 };
 
+// Receives a query's rows one at a time (Reader::query and Reader::sql with a sink stream their rows).
+class RowSink {
+ public:
+  virtual ~RowSink() = default;
+  virtual void columns(const std::vector<std::string>& names) = 0;  // once, before the rows
+  virtual void row(const std::vector<Json>& cells) = 0;             // the cells are valid during the call
+};
+
 struct ViewQuery {
   std::string view;
   std::vector<std::string> where;    // "col OP value", OP one of = != < <= > >= ~ (LIKE); ANDed
@@ -63,9 +71,12 @@ class Reader {
   // Columns of a view; QueryError naming the known views (with a did-you-mean) if unknown.
   std::vector<std::string> columns_of(const std::string& view);
   Table query(const ViewQuery& q);
+  // The same, each row handed to `sink` as SQLite returns it (memory does not grow with the rows).
+  void query(const ViewQuery& q, RowSink& sink);
   // One read-only SQL statement. QueryError if it is not exactly one statement, or writes, attaches, or
   // changes a pragma (the authorizer's reason is in the message).
   Table sql(const std::string& text);
+  void sql(const std::string& text, RowSink& sink);
   // Provenance of one task by key or unique key prefix: stage, version, params, campaigns with labels,
   // upstream and downstream keys, attempts, result, typed row counts and artefact files.
   Json show(const std::string& key_prefix);
@@ -87,12 +98,30 @@ class Reader {
   static int progress(void*);
   [[noreturn]] void fail_step(const char* what);
   Table run(const std::string& text, const std::vector<Json>& params);
+  void run(const std::string& text, const std::vector<Json>& params, RowSink& sink);
+  std::string view_sql(const ViewQuery& q, std::vector<Json>& params);
 };
 
 enum class Format { Table, Csv, Json };
 // "table" | "csv" | "json"; QueryError otherwise.
 Format parse_format(const std::string& s);
 void write_table(const Table& t, Format f, std::ostream& out);
+// write_table as the rows come: csv and json are written row by row (constant memory, byte for byte the
+// output of write_table); the table format needs every row for its column widths and keeps them until
+// finish().
+class TableWriter : public RowSink {
+ public:
+  TableWriter(Format f, std::ostream& out) : f_(f), out_(out) {}
+  void columns(const std::vector<std::string>& names) override;
+  void row(const std::vector<Json>& cells) override;
+  void finish();  // after the last row
+
+ private:
+  Format f_;
+  std::ostream& out_;
+  Table t_;  // Format::Table: the rows; else the columns only
+  std::size_t n_ = 0;
+};
 // Write `content` to `path` atomically: a temporary file in the same directory, fsync, rename.
 void write_file_atomic(const std::string& path, const std::string& content);
 

@@ -56,7 +56,10 @@ CommandRegistrar reg("query", 50, [](CLI::App& app, AppContext&) {
       q.order = o->order;
       if (o->limit >= 0) q.limit = o->limit;
       q.campaign = scoped_campaign(*store, o->campaign, o->all_campaigns);
-      store::write_table(reader.query(q), fmt, std::cout);
+      // Streamed: csv and json rows go out as SQLite returns them (memory does not grow with the rows).
+      store::TableWriter out(fmt, std::cout);
+      reader.query(q, out);
+      out.finish();
       return int(kOk);
     });
   });

@@ -26,7 +26,9 @@ CommandRegistrar reg("sql", 51, [](CLI::App& app, AppContext&) {
       const auto fmt = store::parse_format(*format);
       store::Reader reader(resolve_store_path(*store));
       reader.set_time_limit(*timeout, timeout_hint());
-      store::write_table(reader.sql(*text), fmt, std::cout);
+      store::TableWriter out(fmt, std::cout);  // streamed (csv, json)
+      reader.sql(*text, out);
+      out.finish();
       return int(kOk);
     });
   });
