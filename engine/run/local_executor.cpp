@@ -13,6 +13,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "engine/run/result_event.hpp"
+
 namespace dpiflow::run {
 namespace {
 
@@ -242,33 +244,8 @@ Event LocalExecutor::ended(Worker& w, EventKind kind, const std::string& why) {
 }
 
 Event LocalExecutor::finished(Worker& w) {
-  Event e;
-  e.key = w.key;
-  e.attempt = w.attempt;
-  e.wall_s = seconds_since(w.start);
-  e.job_id = std::to_string(w.pid);
-  e.result_path = w.paths.result;
-  e.artefact_dir = w.paths.artefact_dir;
-  std::string why;
-  auto r = read_result_file(w.paths.result, w.key, w.attempt, &why);
-  if (!r) {
-    e.kind = EventKind::Failed;
-    e.error = why;
-  } else if (!r->ok) {
-    e.kind = EventKind::Failed;
-    e.error = r->error;
-    e.retryable = r->retryable;
-    const std::string tail = file_tail(w.paths.stderr_file);
-    if (!tail.empty()) e.error += "\n--- stderr tail ---\n" + tail;
-  } else {
-    e.kind = EventKind::Finished;
-    e.output = std::move(r->output);
-    e.warnings = e.output->warnings;
-  }
-  if (r) {
-    e.cpu_s = r->cpu_s;
-    e.peak_rss_mb = r->peak_rss_mb;
-  }
+  Event e = result_event(w.key, w.attempt, w.paths, std::to_string(w.pid));
+  e.wall_s = seconds_since(w.start);  // the attempt as the coordinator saw it, hand-over included
   w.busy = false;
   return e;
 }

@@ -10,6 +10,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "engine/run/result_event.hpp"
+
 namespace dpiflow::run {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -185,34 +187,7 @@ void SlurmExecutor::send_group(std::vector<Job>& jobs) {
 }
 
 Event SlurmExecutor::finished(InFlight& f) {
-  Event e;
-  e.key = f.key;
-  e.attempt = f.attempt;
-  e.job_id = f.element;
-  e.result_path = f.paths.result;
-  e.artefact_dir = f.paths.artefact_dir;
-  std::string why;
-  auto r = read_result_file(f.paths.result, f.key, f.attempt, &why);
-  if (!r) {
-    e.kind = EventKind::Failed;
-    e.error = why;
-  } else if (!r->ok) {
-    e.kind = EventKind::Failed;
-    e.error = r->error;
-    e.retryable = r->retryable;
-    const std::string tail = file_tail(f.paths.stderr_file);
-    if (!tail.empty()) e.error += "\n--- stderr tail ---\n" + tail;
-  } else {
-    e.kind = EventKind::Finished;
-    e.output = std::move(r->output);
-    e.warnings = e.output->warnings;
-  }
-  if (r) {
-    e.wall_s = r->wall_s;
-    e.cpu_s = r->cpu_s;
-    e.peak_rss_mb = r->peak_rss_mb;
-  }
-  return e;
+  return result_event(f.key, f.attempt, f.paths, f.element);
 }
 
 SlurmVerdict classify_end(const SlurmEnd& end) {
