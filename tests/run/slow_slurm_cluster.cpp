@@ -19,7 +19,6 @@
 #include <thread>
 
 #include "../cli/view_tables.hpp"
-#include "engine/run/program.hpp"
 #include "engine/run/slurm_client.hpp"
 
 namespace dpiflow::testing {
@@ -113,11 +112,9 @@ std::size_t queued_jobs(const std::string& store) {
   std::set<std::string> arrays;
   for (const auto& l : csv_lines(ids.out))
     if (auto e = run::split_element_id(l)) arrays.insert(e->first);
-  auto r = run::run_program({"squeue", "--me", "-h", "-r", "-o", "%F"}, 20);
-  std::size_t n = 0;
-  std::istringstream in(r.out);
-  for (std::string l; std::getline(in, l);) n += arrays.count(l);
-  return n;
+  auto queue = run::SlurmClient{}.queue({arrays.begin(), arrays.end()});
+  EXPECT_TRUE(queue) << "squeue failed";
+  return queue ? queue->size() : 0;
 }
 
 void wait_until_queue_empty(const std::string& store, double timeout_s) {
